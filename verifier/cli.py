@@ -9,11 +9,16 @@ import time
 
 from tqdm import tqdm
 
+from .check import run
 from .enumerate import count_with_multiplicity, fixed_configurations
 from .errors import ExitCode, InputError
-from .grid import MOVE_NAMES, STAY, mirror_packed
+from .grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY, mirror_packed
+from .mutants import single_view_mutants
 from .picture import LEGEND, view_picture
+from .properties import PROPERTY_IDS
+from .report import summary_document, terminal_text, write_reports
 from .rules import is_invariant, resolve_table, table_document
+from .trace import ReplayError, load_trace, replay, trace_text
 
 __all__ = ["main"]
 
@@ -121,6 +126,137 @@ def cmd_table(args) -> int:
     return ExitCode.HOLDS
 
 
+# ---------------------------------------------------------------- verify --max-robots N
+
+def _property_list(text: str) -> tuple[str, ...]:
+    wanted = tuple(p.strip() for p in text.split(",") if p.strip())
+    unknown = [p for p in wanted if p not in PROPERTY_IDS]
+    if unknown or not wanted:
+        raise argparse.ArgumentTypeError(
+            f"unknown property {unknown[0] if unknown else text!r} (known: {', '.join(PROPERTY_IDS)})")
+    return tuple(p for p in PROPERTY_IDS if p in wanted)
+
+
+def _states_progress(max_robots: int):
+    bar = tqdm(total=max_robots, desc="n", unit=" n", disable=None, file=sys.stderr, leave=False)
+
+    def update(n: int, states: int):
+        if bar.n < n - 1:
+            bar.update(n - 1 - bar.n)
+        bar.set_postfix_str(f"n={n} states={states}", refresh=False)
+        bar.refresh()
+    return bar, update
+
+
+def cmd_check(args) -> int:
+    if args.scheduler != "ssync":
+        raise InputError(f"verify: --scheduler {args.scheduler}: only ssync is implemented so far")
+    table = resolve_table(args.algorithm)
+    bar, update = _states_progress(args.max_robots)
+    with bar:
+        result = run(table, max_robots=args.max_robots, agreement=args.agreement,
+                     multiplicity=args.multiplicity, properties=args.properties,
+                     symmetry=not args.no_symmetry, max_states=args.max_states, progress=update)
+    doc = write_reports(result, args.report_dir)
+    if args.json:
+        print(json.dumps(doc, indent=2))
+    elif args.quiet:
+        print(terminal_text(result, doc, args.report_dir).splitlines()[-1])
+    else:
+        print(terminal_text(result, doc, args.report_dir))
+    return {"holds": ExitCode.HOLDS, "violated": ExitCode.VIOLATED,
+            "incomplete": ExitCode.INCOMPLETE}[result.status]
+
+
+def _check_parser() -> _Parser:
+    p = _Parser(prog="verify", description="Exhaustively check a gathering algorithm for every "
+                "connected swarm of up to N robots.", epilog=EXIT_CODES_HELP,
+                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N")
+    p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json")
+    p.add_argument("--scheduler", default="ssync", choices=("fsync", "ssync", "async"))
+    p.add_argument("--agreement", default="one-axis", choices=tuple(AGREEMENT_FRAMES))
+    p.add_argument("--multiplicity", action="store_true",
+                   help="also start from n robots on k < n vertices (every vertex holding one or more)")
+    p.add_argument("--properties", type=_property_list, default=PROPERTY_IDS, metavar="P1,P2,...",
+                   help=f"check only these ({','.join(PROPERTY_IDS)}); the rest are 'not checked'")
+    p.add_argument("--report-dir", default="reports", metavar="DIR")
+    p.add_argument("--json", action="store_true", help="print exactly one JSON document")
+    p.add_argument("--quiet", action="store_true", help="print only the summary line")
+    p.add_argument("--no-symmetry", action="store_true",
+                   help="do not reduce states by mirror symmetry (verdicts must not change)")
+    p.add_argument("--max-states", type=int, default=None, metavar="K",
+                   help="stop as incomplete (exit 3) past K distinct states for one n")
+    return p
+
+
+# ---------------------------------------------------------------- replay, show, mutants
+
+def cmd_replay(args) -> int:
+    doc = load_trace(args.trace)
+    try:
+        print(replay(doc))
+    except ReplayError as exc:
+        print(f"replay failed: {args.trace}: {exc}")
+        return ExitCode.VIOLATED
+    return ExitCode.HOLDS
+
+
+def cmd_show(args) -> int:
+    print(trace_text(load_trace(args.trace)), end="")
+    return ExitCode.HOLDS
+
+
+def cmd_mutants(args) -> int:
+    base = resolve_table(args.algorithm)
+    if not is_invariant(base, "one-axis"):
+        raise InputError(f"verify mutants: table {base.name!r} is not mirror-invariant")
+    rows = []
+    mutants = single_view_mutants(base)
+    for mutant in tqdm(mutants, desc="mutants", disable=None, file=sys.stderr, leave=False):
+        result = run(mutant.table, max_robots=args.max_robots, stop_at_first=True)
+        first = min((v.n for v in result.violations.values()), default=None)
+        rows.append({"mutant": mutant.label, "view": mutant.view, "mirror_view": mutant.mirror_view,
+                     "from": MOVE_NAMES[mutant.old], "to": MOVE_NAMES[mutant.new],
+                     "status": "killed" if result.violations else
+                               ("incomplete" if result.incomplete else "survived"),
+                     "first_violation_n": first,
+                     "properties": sorted((p for p, v in result.violations.items() if v.n == first),
+                                          key=PROPERTY_IDS.index)})
+    killed = sum(r["status"] == "killed" for r in rows)
+    survived = [r for r in rows if r["status"] == "survived"]
+    if args.json:
+        print(json.dumps({"algorithm": base.name, "max_robots": args.max_robots, "mutants": rows,
+                          "killed": killed, "survived": len(survived)}, indent=2))
+        return ExitCode.HOLDS
+    print(f"{'mutant':<32} {'status':<9} {'n':>2}  first violated")
+    for r in rows:
+        n = "-" if r["first_violation_n"] is None else r["first_violation_n"]
+        print(f"{r['mutant']:<32} {r['status']:<9} {n:>2}  {','.join(r['properties']) or '-'}")
+    print()
+    if survived:
+        print(f"Survivors to look at (equivalent variants, or views that need more than "
+              f"{args.max_robots} robots):")
+        for r in survived:
+            print(f"  {r['mutant']}")
+    print(f"Result: {killed} of {len(rows)} mutants killed, {len(survived)} survived, n <= {args.max_robots}.")
+    return ExitCode.HOLDS
+
+
+def _trace_parser(name: str, text: str) -> _Parser:
+    p = _Parser(prog=f"verify {name}", description=text)
+    p.add_argument("trace", metavar="TRACE.json")
+    return p
+
+
+def _mutants_parser() -> _Parser:
+    p = _Parser(prog="verify mutants", description="Check every mirror-invariant single-view mutant.")
+    p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N")
+    p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json")
+    p.add_argument("--json", action="store_true", help="print exactly one JSON document")
+    return p
+
+
 # ---------------------------------------------------------------- parsers and dispatch
 
 def _enumerate_parser() -> _Parser:
@@ -143,16 +279,24 @@ def _table_parser() -> _Parser:
 SUBCOMMANDS = {
     "enumerate": (_enumerate_parser, cmd_enumerate),
     "table": (_table_parser, cmd_table),
+    "replay": (lambda: _trace_parser("replay", "Re-execute a trace with the simple simulator; "
+                                     "exit 0 only if it is legal and shows its violation."), cmd_replay),
+    "show": (lambda: _trace_parser("show", "Print a trace for people."), cmd_show),
+    "mutants": (_mutants_parser, cmd_mutants),
 }
 
 
 def _top_help() -> str:
-    return ("usage: verify COMMAND [options]\n\n"
+    return ("usage: verify --max-robots N [options]   check every swarm of up to N robots\n"
+            "       verify COMMAND [options]\n\n"
             "Exhaustive model checker for robot gathering on the triangular grid.\n\n"
             "commands:\n"
             "  enumerate   count initial configurations (verify enumerate --max-robots N)\n"
-            "  table       show a rule table (verify table [--algorithm paper|FILE] [--json])\n\n"
-            "Run 'verify COMMAND --help' for a command's options.\n\n" + EXIT_CODES_HELP)
+            "  table       show a rule table (verify table [--algorithm paper|FILE] [--json])\n"
+            "  replay      re-execute a counterexample trace (verify replay TRACE.json)\n"
+            "  show        print a trace for people (verify show TRACE.json)\n"
+            "  mutants     check every single-view mutant (verify mutants --max-robots N)\n\n"
+            "Run 'verify --help-check' or 'verify COMMAND --help' for the options.\n\n" + EXIT_CODES_HELP)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -162,11 +306,15 @@ def main(argv: list[str] | None = None) -> int:
         if not argv or argv[0] in ("-h", "--help"):
             print(_top_help())
             return ExitCode.HOLDS if argv else ExitCode.USAGE
+        if argv[0] == "--help-check":
+            _check_parser().print_help()
+            return ExitCode.HOLDS
+        if argv[0].startswith("-"):
+            return int(cmd_check(_check_parser().parse_args(argv)))
         if argv[0] not in SUBCOMMANDS:
             raise InputError(f"verify: unknown command {argv[0]!r} (try 'verify --help')")
-        make_parser, run = SUBCOMMANDS[argv[0]]
-        args = make_parser().parse_args(argv[1:])
-        return int(run(args))
+        make_parser, command = SUBCOMMANDS[argv[0]]
+        return int(command(make_parser().parse_args(argv[1:])))
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return ExitCode.USAGE

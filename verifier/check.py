@@ -1,0 +1,263 @@
+"""One verification run: for n = 1..N, explore every schedule from every initial
+configuration and check each property of SPEC §7, keeping for each the first n at
+which it fails and a shortest counterexample there (SPEC §8).
+
+Shortest: states are explored breadth first, so scanning them in index order
+meets the violations nearest the initial set first. Fewest robots: n ascends
+and a property's search stops at the first n that violates it. Livelock traces
+are lassos through the soonest-reached candidate cycle, short but not
+guaranteed shortest.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from .configuration import apply
+from .explore import SearchLimit, explore, path_to
+from .livelock import fair_cycle, livelock_components
+from .polygon import escape_path, leaves_polygon, polygon_of, reachable_extremes
+from .properties import (PROPERTIES, PROPERTY_IDS, deadlocked, edge_depth_increased,
+                         edge_non_extreme_moves, gathered_moves, lost_neighbour,
+                         lowest_edge_robot_moves_to_v1, top_layer_not_descending, width_increased)
+from .rules import RuleTable
+from .ssync import SsyncModel
+from .trace import ReplayError, Swarm, build_trace, pick_robots, replay, swarm_of_state
+
+__all__ = ["Violation", "RunResult", "run", "NOT_YET"]
+
+#: Properties this version cannot check yet, with the reason reported.
+NOT_YET = {"P4": "exact epochs are not implemented yet"}
+_BY_ID = {p.id: p for p in PROPERTIES}
+
+
+class InternalError(Exception):
+    """A counterexample that does not replay: a bug in the verifier, never a result."""
+
+
+@dataclass
+class Violation:
+    prop: str
+    n: int
+    kind: str
+    description: str
+    trace: dict
+
+
+@dataclass
+class RunResult:
+    table: RuleTable
+    scheduler: str
+    agreement: str
+    multiplicity: bool
+    max_robots: int
+    checked: tuple[str, ...]
+    per_n: list[dict] = field(default_factory=list)
+    violations: dict[str, Violation] = field(default_factory=dict)
+    incomplete: str | None = None
+    mirror_reduced: bool = False
+    frames_explicit: bool = False
+
+    @property
+    def status(self) -> str:
+        if self.violations:
+            return "violated"
+        return "incomplete" if self.incomplete else "holds"
+
+
+def _rounds_along(model, graph, path, final_action=None):
+    """Turn a path of the quotient graph into labelled rounds, from the first state's robots."""
+    start = swarm_of_state(graph.states[path[0][0]])
+    swarm = start.copy()
+    rounds = []
+    actions = [label[0] for _, label in path[1:]] + ([final_action] if final_action else [])
+    for k, action in enumerate(actions):
+        state, transform = model.canonical([(c, h, f, 1) for (c, h), f in zip(swarm.positions, swarm.frames)])
+        if state != graph.states[path[k][0]]:
+            raise InternalError("trace construction left the explored graph")
+        taken: set[int] = set()
+        woken = []
+        for g, a in action:
+            c, h, f, _ = state[g]
+            ids = pick_robots(swarm, apply(transform, c, h), f, a, taken)
+            taken.update(ids)
+            woken += ids
+        swarm.step(model.table, woken)
+        rounds.append(sorted(woken))
+    return start, rounds, swarm
+
+
+class _Finder:
+    """Collects, per property, the first (shortest) violation at the current n."""
+
+    def __init__(self, result: RunResult, model, n: int):
+        self.result, self.model, self.n = result, model, n
+        self.wanted = {p for p in result.checked if p not in result.violations and p not in NOT_YET}
+        self.found: dict[str, list] = {}
+
+    def want(self, prop: str) -> bool:
+        return prop in self.wanted and prop not in self.found
+
+    def record(self, prop, kind, description, start: Swarm, rounds, loop_back_to=None):
+        doc = build_trace(prop=_BY_ID[prop], kind=kind, description=description, table=self.model.table,
+                          scheduler=self.model.scheduler, agreement=self.model.agreement,
+                          start=start, rounds=rounds, loop_back_to=loop_back_to)
+        try:
+            replay(doc)
+        except ReplayError as exc:
+            raise InternalError(f"a {prop} counterexample did not replay: {exc}") from None
+        self.found.setdefault(prop, []).append(Violation(prop, self.n, kind, description, doc))
+
+
+def _scan_states(finder: _Finder, model, graph):
+    """State and step properties, in BFS order so the first hit is the nearest."""
+    state_checks = (
+        ("L2", "no-descent", lambda s, mv, lo: top_layer_not_descending(s, mv),
+         "an activated robot on the top layer H_t does not move down, or a robot moves up"),
+        ("L3", "edge-moves", lambda s, mv, lo: edge_non_extreme_moves(s, lo),
+         "a non-extreme robot on e_l or e_r moves"),
+        ("L6", "lowest-to-v1", lambda s, mv, lo: lowest_edge_robot_moves_to_v1(s, lo),
+         "the lowest robot on e_l or e_r moves to its v1 (S)"),
+        ("P3", "gathered-moves", lambda s, mv, lo: gathered_moves(s, mv),
+         "a robot moves away from a gathered configuration"),
+    )
+    step_checks = (
+        ("P1e", "lost-neighbour", lambda s, mv, a, after: lost_neighbour(s, mv, a),
+         "a moving robot ends more than one hop from a robot that was its neighbour"),
+        ("L4", "depth-increase", lambda s, mv, a, after: edge_depth_increased(s, after),
+         "the depth of e_l or e_r increases while the edge keeps its column"),
+        ("L5", "width-increase", lambda s, mv, a, after: width_increased(s, after),
+         "the width of the configuration increases"),
+    )
+    for i, state in enumerate(graph.states):
+        if not graph.expanded[i]:
+            if finder.want("P1"):
+                start, rounds, _ = _rounds_along(model, graph, path_to(graph, i))
+                finder.record("P1", "disconnection", "the visibility graph becomes disconnected", start, rounds)
+            continue
+        active_state = [c for c in state_checks if finder.want(c[0])]
+        active_step = [c for c in step_checks if finder.want(c[0])]
+        deadlock = finder.want("P3") and "deadlock" not in _kinds(finder, "P3")
+        if not (active_state or active_step or deadlock):
+            if not finder.wanted - set(finder.found):
+                return
+            continue
+        moves = model.moves(state)
+        local = model.local(state)
+        if deadlock and deadlocked(state, moves):
+            start, rounds, _ = _rounds_along(model, graph, path_to(graph, i))
+            finder.record("P3", "deadlock", "a non-gathered configuration in which no robot moves",
+                          start, rounds)
+        for prop, kind, check, text in active_state:
+            g = check(state, moves, local)
+            if g is not None:
+                start, rounds, _ = _rounds_along(model, graph, path_to(graph, i), ((g, 1),))
+                finder.record(prop, kind, text, start, rounds)
+        for j, (action, _) in graph.edges[i] if active_step else ():
+            after = model.after(state, moves, action)
+            for prop, kind, check, text in active_step:
+                if finder.want(prop) and check(state, moves, action, after):
+                    start, rounds, _ = _rounds_along(model, graph, path_to(graph, i), action)
+                    finder.record(prop, kind, text, start, rounds)
+            active_step = [c for c in active_step if finder.want(c[0])]
+
+
+def _kinds(finder, prop):
+    return {v.kind for v in finder.found.get(prop, [])}
+
+
+def _scan_polygon(finder: _Finder, model, graph):
+    """P2 over the shared graph, then a shortest escape from the violating initial states."""
+    extremes = reachable_extremes(graph)
+    best = None
+    for i in graph.initial:
+        if not leaves_polygon(extremes[i], polygon_of(graph.states[i])):
+            continue
+        found = escape_path(graph, i, None if best is None else len(best[1]) - 1)
+        if found is not None and (best is None or len(found[0]) < len(best[1])):
+            best = (i, found[0])
+    if best is None:
+        return
+    i, labels = best
+    path = [(i, None)]
+    # Re-walk the labels to recover the state indices along the path.
+    for label in labels:
+        here = path[-1][0]
+        j = next(j for j, lab in graph.edges[here] if lab == label)
+        path.append((j, label))
+    start, rounds, _ = _rounds_along(model, graph, path)
+    finder.record("P2", "escape", "a robot leaves the bounding polygon of the initial configuration",
+                  start, rounds)
+
+
+def _scan_livelock(finder: _Finder, model, graph):
+    """The fair-cycle half of P3 (Theorem 2)."""
+    for component in livelock_components(graph):
+        entry = component[0]
+        start, prefix, swarm = _rounds_along(model, graph, path_to(graph, entry))
+        members = {graph.states[i] for i in component}
+        fair = fair_cycle(model, members, swarm.positions, swarm.frames)
+        if fair is None:
+            continue
+        lead, cycle = fair
+        rounds = prefix + [list(r) for r in lead] + [list(r) for r in cycle]
+        finder.record("P3", "livelock", "a cycle that a fair schedule follows forever without gathering",
+                      start, rounds, loop_back_to=len(prefix) + len(lead))
+        return
+
+
+def run(table: RuleTable, *, max_robots: int, agreement: str = "one-axis", multiplicity: bool = False,
+        properties=PROPERTY_IDS, symmetry: bool = True, stop_at_first: bool = False,
+        max_states: int | None = None, progress=None) -> RunResult:
+    """Check ``table`` for every n up to ``max_robots`` (SPEC §5 ssync)."""
+    model = SsyncModel(table, agreement, symmetry)
+    result = RunResult(table, model.scheduler, agreement, multiplicity, max_robots, tuple(properties),
+                       mirror_reduced=model.mirror, frames_explicit=model.frames_explicit)
+    try:
+        for n in range(1, max_robots + 1):
+            started = time.perf_counter()
+            initial = model.initial_states(n, multiplicity)
+            graph = explore(model, initial, max_states=max_states,
+                            progress=None if progress is None else lambda k: progress(n, k))
+            finder = _Finder(result, model, n)
+            _scan_states(finder, model, graph)
+            if finder.want("P2"):
+                _scan_polygon(finder, model, graph)
+            if "P3" in finder.wanted:
+                _scan_livelock(finder, model, graph)
+            for prop, found in finder.found.items():
+                result.violations[prop] = min(found, key=lambda v: len(v.trace["steps"]))
+            result.per_n.append({"n": n, "initial_configurations": len(graph.initial),
+                                 "states": len(graph.states), "transitions": graph.transitions,
+                                 "worst_epochs": None,
+                                 "seconds": round(time.perf_counter() - started, 3)})
+            if stop_at_first and result.violations:
+                break
+    except SearchLimit as exc:
+        result.incomplete = f"limit reached at n = {n}: {exc}"
+    except KeyboardInterrupt:
+        result.incomplete = f"interrupted at n = {n}"
+    return result
+
+
+def property_rows(result: RunResult) -> list[dict]:
+    """One row per property: status, first violating n and kind."""
+    rows = []
+    for p in PROPERTIES:
+        v = result.violations.get(p.id)
+        if p.id not in result.checked:
+            status, reason = "not checked", "not selected with --properties"
+        elif p.id in NOT_YET:
+            status, reason = "not checked", NOT_YET[p.id]
+        elif v is not None:
+            status, reason = "violated", v.description
+        elif result.incomplete:
+            status, reason = "not checked", f"search incomplete ({result.incomplete})"
+        else:
+            status, reason = "holds", ""
+        rows.append({"id": p.id, "lemma": p.lemma, "title": p.title, "status": status,
+                     "first_violation_n": v.n if v else None, "kind": v.kind if v else None,
+                     "reason": reason})
+    return rows
+

@@ -1,0 +1,127 @@
+"""Run reports: the summary document, its Markdown tables, the trace files, and the
+text a person reads in the terminal. Only fields named ``seconds`` vary between
+two runs with the same arguments."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from .check import RunResult, property_rows
+from .draw import trace_svg
+from .trace import trace_text
+
+__all__ = ["summary_document", "write_reports", "terminal_text", "summary_line"]
+
+
+def trace_name(prop: str, n: int) -> str:
+    return f"traces/{prop}-n{n}"
+
+
+def summary_document(result: RunResult) -> dict:
+    properties = {}
+    for row in property_rows(result):
+        v = result.violations.get(row["id"])
+        properties[row["id"]] = {
+            "status": row["status"],
+            "first_violation_n": row["first_violation_n"],
+            "trace": f"{trace_name(row['id'], v.n)}.json" if v else None,
+            "lemma": row["lemma"],
+            "kind": row["kind"],
+            "reason": row["reason"] or None,
+        }
+    return {
+        "status": result.status,
+        "algorithm": result.table.name,
+        "scheduler": result.scheduler,
+        "agreement": result.agreement,
+        "multiplicity": result.multiplicity,
+        "max_robots": result.max_robots,
+        "reduction": {"translation": True, "mirror": result.mirror_reduced,
+                      "frames": "explicit" if result.frames_explicit else "irrelevant"},
+        "incomplete_reason": result.incomplete,
+        "per_n": result.per_n,
+        "properties": properties,
+    }
+
+
+def write_reports(result: RunResult, directory: str | Path) -> dict:
+    """Write ``summary.json``, ``summary.md`` and ``traces/``; return the summary document."""
+    directory = Path(directory)
+    traces = directory / "traces"
+    traces.mkdir(parents=True, exist_ok=True)
+    for old in traces.glob("*-n*.*"):
+        if old.suffix in (".json", ".txt", ".svg"):
+            old.unlink()
+    for v in result.violations.values():
+        base = directory / trace_name(v.prop, v.n)
+        base.with_suffix(".json").write_text(json.dumps(v.trace, indent=1) + "\n", encoding="utf-8")
+        base.with_suffix(".txt").write_text(trace_text(v.trace), encoding="utf-8")
+        base.with_suffix(".svg").write_text(trace_svg(v.trace), encoding="utf-8")
+    doc = summary_document(result)
+    (directory / "summary.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    (directory / "summary.md").write_text(markdown(result, doc), encoding="utf-8")
+    return doc
+
+
+def _per_n_rows(result: RunResult) -> list[tuple]:
+    return [(r["n"], r["initial_configurations"], r["states"], r["transitions"], f"{r['seconds']:.3f}")
+            for r in result.per_n]
+
+
+def _property_table_rows(doc: dict) -> list[tuple]:
+    rows = []
+    for pid, p in doc["properties"].items():
+        rows.append((pid, p["lemma"], p["status"] + (f" ({p['kind']})" if p["kind"] else ""),
+                     "-" if p["first_violation_n"] is None else str(p["first_violation_n"]),
+                     p["trace"] or (p["reason"] or "-")))
+    return rows
+
+
+def _setting(result: RunResult) -> str:
+    robots = "with multiplicity" if result.multiplicity else "on distinct vertices"
+    return (f"algorithm {result.table.name!r}, scheduler {result.scheduler}, agreement {result.agreement}, "
+            f"initial robots {robots}, n = 1..{result.max_robots}")
+
+
+def markdown(result: RunResult, doc: dict) -> str:
+    lines = [f"# Verification of {result.table.name!r}", "", _setting(result) + ".", "",
+             "| n | initial configurations | states | transitions | seconds |",
+             "|---|---|---|---|---|"]
+    lines += ["| " + " | ".join(map(str, row)) + " |" for row in _per_n_rows(result)]
+    lines += ["", "| property | claim | status | first n | trace |", "|---|---|---|---|---|"]
+    lines += ["| " + " | ".join(row) + " |" for row in _property_table_rows(doc)]
+    lines += ["", summary_line(result), ""]
+    return "\n".join(lines)
+
+
+def summary_line(result: RunResult) -> str:
+    """The fixed last line of every run."""
+    states = sum(r["states"] for r in result.per_n)
+    transitions = sum(r["transitions"] for r in result.per_n)
+    done = result.per_n[-1]["n"] if result.per_n else 0
+    unchecked = [row["id"] for row in property_rows(result) if row["status"] == "not checked"]
+    tail = f"; not checked: {', '.join(unchecked)}" if unchecked else ""
+    counts = f"{states} distinct states, {transitions} transitions, n <= {done}"
+    if result.status == "violated":
+        first = ", ".join(f"{p} at n = {v.n}" for p, v in result.violations.items())
+        return f"Result: violated. {len(result.violations)} properties violated ({first}); {counts}{tail}."
+    if result.status == "incomplete":
+        return f"Result: incomplete. {result.incomplete}; nothing is claimed to hold; {counts}{tail}."
+    return f"Result: holds. Every checked property holds for every swarm of n <= {result.max_robots} robots ({counts}){tail}."
+
+
+def terminal_text(result: RunResult, doc: dict, report_dir: str) -> str:
+    lines = [_setting(result),
+             "reduction: translation" + (", mirror" if result.mirror_reduced else "")
+             + ("; frames explicit (table not frame-invariant)" if result.frames_explicit
+                else "; frames irrelevant (table frame-invariant)"), "",
+             f"{'n':>3}  {'initial configurations':>22}  {'states':>10}  {'transitions':>12}  {'seconds':>8}"]
+    for n, init, states, trans, secs in _per_n_rows(result):
+        lines.append(f"{n:>3}  {init:>22}  {states:>10}  {trans:>12}  {secs:>8}")
+    lines += ["", f"{'property':<9} {'claim':<17} {'status':<28} {'first n':>7}  trace"]
+    for pid, lemma, status, first, trace in _property_table_rows(doc):
+        where = f"{report_dir}/{trace}" if trace.startswith("traces/") else trace
+        lines.append(f"{pid:<9} {lemma:<17} {status:<28} {first:>7}  {where}")
+    lines += ["", summary_line(result)]
+    return "\n".join(lines)

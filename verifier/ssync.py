@@ -1,0 +1,157 @@
+"""The semi-synchronous scheduler (SPEC §5 ``ssync``) as a model for :func:`verifier.explore.explore`.
+
+Each round the adversary activates a non-empty subset of robots; all activated
+robots Look at the same configuration, then all Move. Robots are anonymous, and
+robots with the same vertex and frame see the same view and compute the same
+move, so a round is determined by *how many* robots of each group are
+activated: a successor is a choice of ``0..count`` movers per group whose move
+is not ``stay``, not all zero. Activating robots whose move is ``stay`` changes
+nothing (a stuttering step); it is left out of the successors, which therefore
+are exactly the non-stuttering steps, and it is accounted for by fairness
+(:mod:`verifier.livelock`). A group on one vertex can be split, as Lemma 1's
+proof allows.
+
+Frames (SPEC §2): when the rule table commutes with every frame of the
+agreement level, frames are irrelevant and every robot has frame 0; otherwise
+each robot's frame is part of the state and the initial states carry every
+assignment. Mirror reduction is used only when frames are irrelevant and the
+table is mirror-invariant, since then mirror images behave as mirror images
+(SPEC §4).
+"""
+
+from __future__ import annotations
+
+from itertools import product
+
+from .configuration import FRAME_INDEX, FRAME_NAMES, Group, State, canonical_state, vertices
+from .enumerate import compositions, fixed_configurations, mirror_classes
+from .grid import (AGREEMENT_FRAMES, OFFSETS, STAY, frame_move, frame_view, is_connected, unpack)
+from .rules import RuleTable, is_invariant
+
+__all__ = ["SsyncModel", "view_at"]
+
+
+def view_at(cell: tuple[int, int], occupied) -> int:
+    """The global view of a robot on ``cell`` given the set of occupied vertices."""
+    c, h = cell
+    view = 0
+    for d in range(6):
+        dc, dh = OFFSETS[d]
+        if (c + dc, h + dh) in occupied:
+            view |= 1 << d
+    return view
+
+
+class SsyncModel:
+    """SSYNC rounds of one rule table under one agreement level.
+
+    Parameters
+    ----------
+    table : RuleTable
+    agreement : {"one-axis", "two-axis", "direction-only"}
+    symmetry : bool
+        Allow mirror reduction where it is sound (see the module docstring).
+    """
+
+    scheduler = "ssync"
+
+    def __init__(self, table: RuleTable, agreement: str = "one-axis", symmetry: bool = True):
+        self.table = table
+        self.agreement = agreement
+        self.frames_explicit = not is_invariant(table, agreement)
+        self.frames = tuple(FRAME_INDEX[f] for f in AGREEMENT_FRAMES[agreement]) if self.frames_explicit else (0,)
+        self.mirror = symmetry and not self.frames_explicit and is_invariant(table, "one-axis")
+        # global_move[frame][global view]: a robot looks through its frame,
+        # applies the table, and its move is mapped back.
+        self.global_move = [[frame_move(FRAME_NAMES[f], table.moves[frame_view(FRAME_NAMES[f], v)])
+                             for v in range(64)] for f in range(len(FRAME_NAMES))]
+
+    # -------------------------------------------------------------- the model
+    def canonical(self, groups) -> tuple[State, tuple]:
+        return canonical_state(groups, self.mirror)
+
+    def expand(self, state: State) -> bool:
+        """Follow a state only while its visibility graph is connected (SPEC §7, P1)."""
+        return is_connected(vertices(state))
+
+    def views(self, state: State) -> list[int]:
+        occupied = vertices(state)
+        return [view_at((c, h), occupied) for c, h, _, _ in state]
+
+    def moves(self, state: State) -> list[int]:
+        """The global move of each group's robots."""
+        return [self.global_move[g[2]][v] for g, v in zip(state, self.views(state))]
+
+    def local(self, state: State) -> list[tuple[int, int]]:
+        """``(local view, local move)`` of each group, in the robots' own frames."""
+        out = []
+        for g, v in zip(state, self.views(state)):
+            name = FRAME_NAMES[g[2]]
+            view = frame_view(name, v)
+            out.append((view, self.table.moves[view]))
+        return out
+
+    def after(self, state: State, moves: list[int], action) -> list[Group]:
+        """The groups after a round in the state's own coordinates.
+
+        ``action`` is a tuple of ``(group index, robots activated)``; activated
+        robots whose move is ``stay`` stay.
+        """
+        remaining = [g[3] for g in state]
+        out = []
+        for i, a in action:
+            remaining[i] -= a
+            c, h, f, _ = state[i]
+            dc, dh = OFFSETS[moves[i]]
+            out.append((c + dc, h + dh, f, a))
+        out.extend((c, h, f, k) for (c, h, f, _), k in zip(state, remaining) if k)
+        return out
+
+    def successors(self, state: State):
+        """Every non-stuttering round, labelled ``(action, transform)``, in a fixed order."""
+        moves = self.moves(state)
+        movers = [i for i, m in enumerate(moves) if m != STAY]
+        result = []
+        for counts in product(*(range(state[i][3] + 1) for i in movers)):
+            action = tuple((i, a) for i, a in zip(movers, counts) if a)
+            if not action:
+                continue
+            nxt, transform = self.canonical(self.after(state, moves, action))
+            result.append(((action, transform), nxt))
+        return result
+
+    # -------------------------------------------------------------- initial states
+    def initial_states(self, n: int, multiplicity: bool = False) -> list[State]:
+        """Every initial configuration of ``n`` robots (SPEC §4), canonical, each once."""
+        seen: dict[State, None] = {}
+        for cells, counts in self._placements(n, multiplicity):
+            for frames in self._frame_assignments(counts):
+                groups = [(c, h, f, k) for (c, h), per_frame in zip(cells, frames)
+                          for f, k in zip(self.frames, per_frame) if k]
+                seen.setdefault(self.canonical(groups)[0], None)
+        return list(seen)
+
+    def _placements(self, n: int, multiplicity: bool):
+        source = mirror_classes if self.mirror else fixed_configurations
+        sizes = range(1, n + 1) if multiplicity else (n,)
+        for k in sizes:
+            parts = list(compositions(n, k))
+            for mask in source(k):
+                cells = unpack(mask)
+                for counts in parts:
+                    yield cells, counts
+
+    def _frame_assignments(self, counts):
+        """For each vertex, how many of its robots get each frame."""
+        if len(self.frames) == 1:
+            yield [(k,) for k in counts]
+            return
+        options = [list(_spread(k, len(self.frames))) for k in counts]
+        yield from product(*options)
+
+
+def _spread(k: int, parts: int):
+    """Every way to put ``k`` robots into ``parts`` ordered bins, bins may be empty
+    (a composition of ``k + parts`` into positive parts, less one from each)."""
+    for comp in compositions(k + parts, parts):
+        yield tuple(x - 1 for x in comp)
