@@ -21,3 +21,246 @@ def naive_animals(n):
                         grown.add(pack(cells | {nb}))
         level = grown
     return level
+
+
+# ---------------------------------------------------------------- the reference explorer
+#
+# Labelled robots, every one of the 2^n - 1 activation subsets, plain dictionaries
+# and networkx. It shares nothing with verifier's explorer but the grid's
+# constants and the rule table's lookup, and it answers the same question: for
+# each property of SPEC §7, the first n at which it fails.
+
+from itertools import combinations, product
+
+import networkx as nx
+
+from verifier.grid import AGREEMENT_FRAMES, OFFSETS, STAY, frame_move, frame_view
+
+REFERENCE_PROPERTIES = ("P1", "P1e", "P2", "P3", "L2", "L3", "L4", "L5", "L6")
+
+
+def hop(a, b):
+    dc, dh = abs(a[0] - b[0]), abs(a[1] - b[1])
+    return dc + max(0, (dh - dc) // 2)
+
+
+def connected(positions):
+    g = nx.Graph()
+    pts = set(positions)
+    g.add_nodes_from(pts)
+    g.add_edges_from((p, q) for p in pts for q in pts if hop(p, q) == 1)
+    return nx.is_connected(g)
+
+
+def local_view(positions, r, frame):
+    c, h = positions[r]
+    occupied = set(positions)
+    view = sum(1 << d for d in range(6) if (c + OFFSETS[d][0], h + OFFSETS[d][1]) in occupied)
+    return frame_view(frame, view)
+
+
+def robot_move(table, positions, frames, r):
+    """Global move of robot r: look through its frame, apply the table, map back."""
+    return frame_move(frames[r], table.moves[local_view(positions, r, frames[r])])
+
+
+def extreme(view):
+    north, ne, se, sw, nw = (view >> 0) & 1, (view >> 1) & 1, (view >> 2) & 1, (view >> 4) & 1, (view >> 5) & 1
+    return not north and not ((ne or se) and (nw or sw))
+
+
+def normal(positions):
+    h0, c0 = min((h, c) for c, h in positions)
+    return tuple((c - c0, h - h0) for c, h in positions)
+
+
+def step(positions, moves, subset):
+    new = list(positions)
+    for r in subset:
+        dc, dh = OFFSETS[moves[r]]
+        new[r] = (positions[r][0] + dc, positions[r][1] + dh)
+    return tuple(new)
+
+
+def subsets(n):
+    for k in range(1, n + 1):
+        yield from combinations(range(n), k)
+
+
+def frame_invariant(table, agreement):
+    return all(frame_move(f, table.moves[frame_view(f, v)]) == table.moves[v]
+               for f in AGREEMENT_FRAMES[agreement] for v in range(64))
+
+
+def initial_configurations(n, multiplicity, frame_set):
+    """Labelled robots on every connected vertex set (of size n, or k <= n with multiplicity)."""
+    sizes = range(1, n + 1) if multiplicity else [n]
+    seen = set()
+    for k in sizes:
+        for mask in sorted(naive_animals(k)):
+            cells = unpack(mask)
+            for cuts in combinations(range(1, n), k - 1):
+                bounds = (0,) + cuts + (n,)
+                counts = [bounds[i + 1] - bounds[i] for i in range(k)]
+                positions = tuple(cell for cell, cnt in zip(cells, counts) for _ in range(cnt))
+                for frames in product(frame_set, repeat=n):
+                    key = tuple(sorted(zip(positions, frames)))
+                    if key not in seen:
+                        seen.add(key)
+                        yield positions, frames
+
+
+def edge_facts(positions):
+    cs = [c for c, _ in positions]
+    lowest = {}
+    for c, h in positions:
+        lowest[c] = min(h, lowest.get(c, h))
+    return min(cs), max(cs), max(h for _, h in positions), lowest
+
+
+def step_violations(table, positions, frames, subset, moves, new):
+    """Which of P1e, L2, L3, L4, L5, L6 the round (positions --subset--> new) breaks."""
+    bad = set()
+    n = len(positions)
+    gathered = len(set(positions)) == 1
+    l0, r0, top0, low0 = edge_facts(positions)
+    l1, r1, top1, low1 = edge_facts(new)
+    for r in subset:
+        m = moves[r]
+        if m != STAY and any(hop(positions[r], positions[q]) <= 1 and hop(new[r], new[q]) > 1 for q in range(n)):
+            bad.add("P1e")
+        if OFFSETS[m][1] > 0 or (not gathered and positions[r][1] == top0 and OFFSETS[m][1] >= 0):
+            bad.add("L2")
+        view = local_view(positions, r, frames[r])
+        on_edge = positions[r][0] in (l0, r0)
+        if on_edge and not extreme(view) and m != STAY:
+            bad.add("L3")
+        if on_edge and positions[r][1] == low0[positions[r][0]] and table.moves[view] == 3:
+            bad.add("L6")
+    if any(e0 == e1 and top1 - low1[e1] > top0 - low0[e0] for e0, e1 in ((l0, l1), (r0, r1))):
+        bad.add("L4")
+    if r1 - l1 > r0 - l0:
+        bad.add("L5")
+    return bad
+
+
+def inside_polygon(initial, p):
+    cs = [c for c, _ in initial]
+    hs = [h for _, h in initial]
+    c0, c1, h0, h1 = min(cs), max(cs), min(hs), max(hs)
+    c, h = p
+    return c0 <= c <= c1 and h <= h1 and h >= h0 - (c - c0) and h >= h0 - (c1 - c)
+
+
+def leaves_polygon(table, positions, frames):
+    """P2 for one initial configuration: absolute coordinates, stop at the first escape."""
+    seen = {positions}
+    todo = [positions]
+    while todo:
+        pos = todo.pop()
+        if not all(inside_polygon(positions, p) for p in pos):
+            return True
+        if not connected(pos):
+            continue
+        moves = [robot_move(table, pos, frames, r) for r in range(len(pos))]
+        for sub in subsets(len(pos)):
+            new = step(pos, moves, sub)
+            if new not in seen:
+                seen.add(new)
+                todo.append(new)
+    return False
+
+
+def fair_livelock(table, starts, frames_of, n):
+    """A reachable cycle through non-gathered connected states, with an epoch boundary
+    (every robot activated since the last one) and a move on it."""
+    full = frozenset(range(n))
+    g = nx.DiGraph()
+    todo = [(s, frozenset()) for s in starts]
+    seen = set(todo)
+    while todo:
+        node = todo.pop()
+        pos, done = node
+        frames = frames_of[pos]
+        if not connected(pos) or len(set(pos)) == 1:
+            continue
+        moves = [robot_move(table, pos, frames, r) for r in range(n)]
+        for sub in subsets(n):
+            new = normal(step(pos, moves, sub))
+            frames_of.setdefault(new, frames)
+            acc = done | set(sub)
+            boundary = acc == full
+            nxt = (new, frozenset() if boundary else acc)
+            moved = any(moves[r] != STAY for r in sub)
+            g.add_edge(node, nxt, boundary=boundary, moved=moved)
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    for comp in nx.strongly_connected_components(g):
+        inner = [d for u, v, d in g.subgraph(comp).edges(data=True)]
+        if any(d["boundary"] for d in inner) and any(d["moved"] for d in inner):
+            live = {u for u in comp if len(set(u[0])) > 1 and connected(u[0])}
+            if live == set(comp):
+                return True
+    return False
+
+
+def reference_first_violations(table, max_robots, agreement="one-axis", multiplicity=False):
+    """For each property, the first n <= max_robots at which it fails, or None."""
+    frame_set = ("identity",) if frame_invariant(table, agreement) else AGREEMENT_FRAMES[agreement]
+    first = dict.fromkeys(REFERENCE_PROPERTIES)
+    for n in range(1, max_robots + 1):
+        bad = set()
+        initials = list(initial_configurations(n, multiplicity, frame_set))
+        frames_of = {}
+        seen = set()
+        todo = []
+        for positions, frames in initials:
+            # Frames travel with the labelled robots; keying states by positions
+            # and frames keeps runs with different frame assignments apart.
+            key = (normal(positions), frames)
+            if key not in seen:
+                seen.add(key)
+                todo.append(key)
+        moving = nx.DiGraph()
+        live = set()
+        while todo:
+            pos, frames = todo.pop()
+            if not connected(pos):
+                bad.add("P1")
+                continue
+            moves = [robot_move(table, pos, frames, r) for r in range(n)]
+            if len(set(pos)) == 1:
+                if any(m != STAY for m in moves):
+                    bad.add("P3")
+            elif all(m == STAY for m in moves):
+                bad.add("P3")
+            else:
+                live.add((pos, frames))
+            for sub in subsets(n):
+                new = step(pos, moves, sub)
+                bad |= step_violations(table, pos, frames, sub, moves, new)
+                key = (normal(new), frames)
+                if len(set(pos)) > 1 and any(moves[r] != STAY for r in sub):
+                    moving.add_edge((pos, frames), key)
+                if key not in seen:
+                    seen.add(key)
+                    todo.append(key)
+        if any(leaves_polygon(table, positions, frames) for positions, frames in initials):
+            bad.add("P2")
+        # Any fair livelock projects onto a cycle of moving rounds between live
+        # states; only when one exists is the (costly) fairness product built.
+        cyclic = not nx.is_directed_acyclic_graph(moving.subgraph(live))
+        if cyclic and "P3" not in bad and first["P3"] is None:
+            by_frames = {}
+            for positions, frames in initials:
+                by_frames.setdefault(frames, []).append(normal(positions))
+            for frames, starts in by_frames.items():
+                frames_of = {s: frames for s in starts}
+                if fair_livelock(table, starts, frames_of, n):
+                    bad.add("P3")
+                    break
+        for p in bad:
+            if first[p] is None:
+                first[p] = n
+    return first

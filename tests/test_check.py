@@ -1,0 +1,169 @@
+"""End-to-end runs: the paper's table holds, broken tables are caught with replayable
+traces, reports are deterministic, and the CLI keeps its contract (SPEC §7-§9)."""
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from verifier.check import run
+from verifier.cli import main
+from verifier.explore import explore
+from verifier.grid import S, parse_view_key
+from verifier.livelock import livelock_components
+from verifier.rules import load_table, paper_table
+from verifier.ssync import SsyncModel
+from verifier.trace import replay
+
+DATA = Path(__file__).parent / "data"
+PAPER = paper_table()
+SE_STAYS = {"name": "se-stays", "rules": {"001000": "stay", "000010": "stay"}, "default": "stay"}
+
+
+def write_table(tmp_path, doc, name="table.json"):
+    path = tmp_path / name
+    path.write_text(json.dumps(doc))
+    return str(path)
+
+
+def test_paper_holds_up_to_six_with_multiplicity():
+    for multiplicity in (False, True):
+        result = run(PAPER, max_robots=6 if not multiplicity else 5, multiplicity=multiplicity)
+        assert result.status == "holds", result.violations
+        assert result.mirror_reduced and not result.frames_explicit
+
+
+def test_cli_paper_json_document(tmp_path, capsys):
+    code = main(["--max-robots", "5", "--json", "--report-dir", str(tmp_path)])
+    doc = json.loads(capsys.readouterr().out)
+    assert code == 0 and doc["status"] == "holds"
+    assert (doc["algorithm"], doc["scheduler"], doc["agreement"], doc["multiplicity"], doc["max_robots"]) == \
+        ("paper", "ssync", "one-axis", False, 5)
+    assert [r["n"] for r in doc["per_n"]] == [1, 2, 3, 4, 5]
+    assert [r["initial_configurations"] for r in doc["per_n"]] == [1, 2, 7, 24, 99]
+    assert doc["per_n"][0] == {"n": 1, "initial_configurations": 1, "states": 1, "transitions": 0,
+                               "worst_epochs": None, "seconds": doc["per_n"][0]["seconds"]}
+    assert set(doc["properties"]) == {"P1", "P1e", "P2", "P3", "P4", "L2", "L3", "L4", "L5", "L6"}
+    assert doc["properties"]["P4"]["status"] == "not checked"
+    assert all(p["status"] == "holds" for k, p in doc["properties"].items() if k != "P4")
+    assert json.loads((tmp_path / "summary.json").read_text()) == doc
+    assert "| P1 | Lemma 1 | holds |" in (tmp_path / "summary.md").read_text()
+
+
+def test_broken_table_exits_1_with_replayable_traces(tmp_path, capsys):
+    table = write_table(tmp_path, {"name": "broken", "rules": {**paper_rules(), "001000": "stay", "000010": "stay"}})
+    reports = tmp_path / "reports"
+    assert main(["--max-robots", "4", "--algorithm", table, "--report-dir", str(reports)]) == 1
+    out = capsys.readouterr().out
+    assert out.strip().splitlines()[-1].startswith("Result: violated.")
+    doc = json.loads((reports / "summary.json").read_text())
+    assert doc["properties"]["P3"]["status"] == "violated" and doc["properties"]["P3"]["first_violation_n"] == 2
+    for p in doc["properties"].values():
+        if p["trace"]:
+            base = reports / p["trace"]
+            assert main(["replay", str(base)]) == 0
+            assert base.with_suffix(".txt").exists() and base.with_suffix(".svg").read_text().startswith("<svg")
+    capsys.readouterr()
+    assert main(["show", str(reports / doc["properties"]["P3"]["trace"])]) == 0
+    assert "State 0 (initial)" in capsys.readouterr().out
+
+
+def paper_rules():
+    from verifier.rules import table_document
+    return table_document(PAPER)["rules"]
+
+
+def test_direction_only_breaks_the_paper_at_two_robots(tmp_path):
+    """Theorem 1: without agreeing on the orientation of an axis, two robots cannot gather."""
+    reports = tmp_path / "r"
+    assert main(["--max-robots", "3", "--agreement", "direction-only", "--report-dir", str(reports),
+                 "--quiet"]) == 1
+    doc = json.loads((reports / "summary.json").read_text())
+    assert doc["reduction"]["frames"] == "explicit"
+    assert doc["properties"]["P3"]["first_violation_n"] == 2
+    trace = json.loads((reports / doc["properties"]["P3"]["trace"]).read_text())
+    assert {r["frame"] for r in trace["initial"]} - {"identity"}
+    assert "violated as claimed" in replay(trace)
+
+
+def test_reports_are_deterministic_apart_from_timings(tmp_path):
+    table = write_table(tmp_path, {"name": "b", "rules": {**paper_rules(), "000100": "N"}})
+    docs = []
+    for k in range(2):
+        d = tmp_path / f"r{k}"
+        main(["--max-robots", "4", "--algorithm", table, "--report-dir", str(d), "--quiet"])
+        docs.append(d)
+    strip = lambda text: re.sub(r'("seconds": )[0-9.]+', r"\1T", text)
+    strip_md = lambda text: re.sub(r"\| [0-9.]+ \|\n", "| T |\n", text)
+    a, b = docs
+    assert strip((a / "summary.json").read_text()) == strip((b / "summary.json").read_text())
+    assert strip_md((a / "summary.md").read_text()) == strip_md((b / "summary.md").read_text())
+    names = sorted(p.name for p in (a / "traces").iterdir())
+    assert names and names == sorted(p.name for p in (b / "traces").iterdir())
+    for name in names:
+        assert (a / "traces" / name).read_bytes() == (b / "traces" / name).read_bytes()
+
+
+def test_stale_traces_are_removed(tmp_path):
+    reports = tmp_path / "r"
+    table = write_table(tmp_path, {"name": "b", "rules": {**paper_rules(), "000100": "N"}})
+    main(["--max-robots", "3", "--algorithm", table, "--report-dir", str(reports), "--quiet"])
+    assert list((reports / "traces").iterdir())
+    main(["--max-robots", "3", "--report-dir", str(reports), "--quiet"])
+    assert not list((reports / "traces").iterdir())
+
+
+def test_properties_subset(tmp_path, capsys):
+    table = write_table(tmp_path, {"name": "b", "rules": {**paper_rules(), "000100": "N"}})
+    main(["--max-robots", "3", "--algorithm", table, "--properties", "L5", "--json",
+          "--report-dir", str(tmp_path / "r")])
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["properties"]["L5"]["status"] == "holds"
+    assert doc["properties"]["P1"]["status"] == "not checked"
+    assert doc["status"] == "holds"
+
+
+def test_state_limit_is_incomplete_never_holds(tmp_path, capsys):
+    code = main(["--max-robots", "6", "--max-states", "100", "--json", "--report-dir", str(tmp_path)])
+    doc = json.loads(capsys.readouterr().out)
+    assert code == 3 and doc["status"] == "incomplete"
+    assert all(p["status"] != "holds" for p in doc["properties"].values())
+
+
+@pytest.mark.parametrize("argv", [["--max-robots", "3", "--algorithm", "/no/such.json"],
+                                  ["--max-robots", "3", "--properties", "P9"],
+                                  ["--max-robots", "3", "--agreement", "none"],
+                                  ["--max-robots", "3", "--scheduler", "async"],
+                                  ["--algorithm", "paper"]])
+def test_bad_input_is_one_line_exit_2(argv, capsys, tmp_path):
+    assert main(argv + ["--report-dir", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "Traceback" not in err[0]
+
+
+def test_mirror_reduction_keeps_verdicts():
+    table = load_table(DATA / "unfair-cycle.json")
+    for t in (PAPER, table):
+        a, b = run(t, max_robots=4), run(t, max_robots=4, symmetry=False)
+        assert {k: v.n for k, v in a.violations.items()} == {k: v.n for k, v in b.violations.items()}
+
+
+def test_unfair_cycles_are_not_livelocks():
+    """tests/data/unfair-cycle.json has, at n = 4, cycles of rounds that only an unfair
+    scheduler follows (a robot that always wants to move is never activated). Counting
+    every cycle would call P3 violated; the fairness search must not."""
+    table = load_table(DATA / "unfair-cycle.json")
+    model = SsyncModel(table)
+    graph = explore(model, model.initial_states(4))
+    assert livelock_components(graph)
+    assert "P3" not in run(table, max_robots=4).violations
+
+
+def test_livelock_trace_is_a_fair_lasso():
+    only_north = parse_view_key("100000")
+    bad = PAPER._replace(moves=tuple(S if v == only_north else m for v, m in enumerate(PAPER.moves)))
+    result = run(bad, max_robots=2)
+    v = result.violations["P3"]
+    assert v.kind == "livelock" and v.trace["loop_back_to"] is not None
+    replay(v.trace)

@@ -1,0 +1,76 @@
+"""The fast explorer against the simple reference (tests/reference.py): the same verdict
+and the same first violating n for every property, for the paper's table, for
+single-view mutants of it, with and without multiplicity, and with explicit frames."""
+
+import random
+from pathlib import Path
+
+import pytest
+
+from reference import REFERENCE_PROPERTIES, reference_first_violations
+from verifier.check import run
+from verifier.grid import DIRECTIONS, STAY
+from verifier.mutants import single_view_mutants
+from verifier.rules import RuleTable, load_table, paper_table
+
+PAPER = paper_table()
+MUTANTS = single_view_mutants(PAPER)
+# Every fifth mutant: 36 of the 176, spread over all views and moves.
+SAMPLE = MUTANTS[::5]
+
+
+def fast_first_violations(table, max_robots, **kwargs):
+    result = run(table, max_robots=max_robots, **kwargs)
+    assert result.status in ("holds", "violated")
+    return {p: (result.violations[p].n if p in result.violations else None) for p in REFERENCE_PROPERTIES}
+
+
+def assert_agree(table, max_robots, agreement="one-axis", multiplicity=False):
+    expected = reference_first_violations(table, max_robots, agreement, multiplicity)
+    for symmetry in (True, False):
+        got = fast_first_violations(table, max_robots, agreement=agreement, multiplicity=multiplicity,
+                                    symmetry=symmetry)
+        assert got == expected, f"symmetry={symmetry}"
+    return expected
+
+
+def test_sample_is_large_and_varied():
+    assert len(MUTANTS) == 176 and len(SAMPLE) >= 30
+    killed = [m for m in SAMPLE if any(run(m.table, max_robots=4, stop_at_first=True).violations.values())]
+    assert len(killed) >= 20
+
+
+@pytest.mark.parametrize("multiplicity", [False, True])
+def test_paper_table(multiplicity):
+    expected = assert_agree(PAPER, 5, multiplicity=multiplicity)
+    assert all(v is None for v in expected.values())
+
+
+@pytest.mark.parametrize("agreement,n", [("two-axis", 4), ("direction-only", 3)])
+def test_paper_table_other_agreements(agreement, n):
+    assert_agree(PAPER, n, agreement=agreement)
+
+
+@pytest.mark.parametrize("mutant", SAMPLE, ids=[m.label for m in SAMPLE])
+def test_mutants(mutant):
+    assert_agree(mutant.table, 5)
+
+
+@pytest.mark.parametrize("mutant", SAMPLE, ids=[m.label for m in SAMPLE])
+def test_mutants_with_multiplicity(mutant):
+    assert_agree(mutant.table, 5, multiplicity=True)
+
+
+def test_unfair_cycle_fixture():
+    assert_agree(load_table(Path(__file__).parent / "data" / "unfair-cycle.json"), 4)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_tables_that_need_explicit_frames(seed):
+    """Random tables that are not mirror-invariant: every robot's frame is part of the state."""
+    rng = random.Random(seed)
+    moves = list(PAPER.moves)
+    for view in rng.sample(range(64), 4):
+        moves[view] = rng.choice(DIRECTIONS + (STAY,))
+    table = RuleTable(f"random-{seed}", tuple(moves))
+    assert_agree(table, 3)
