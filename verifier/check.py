@@ -18,7 +18,7 @@ from .configuration import apply
 from .explore import SearchLimit, explore, path_to
 from .livelock import fair_cycle, livelock_components
 from .polygon import escape_path, leaves_polygon, polygon_of, reachable_extremes
-from .properties import (PROPERTIES, PROPERTY_IDS, deadlocked, edge_depth_increased,
+from .properties import (PROPERTIES, PROPERTY_IDS, bounds_of, deadlocked, neighbourhoods, edge_depth_increased,
                          edge_non_extreme_moves, gathered_moves, lost_neighbour,
                          lowest_edge_robot_moves_to_v1, top_layer_not_descending, width_increased)
 from .rules import RuleTable
@@ -123,11 +123,11 @@ def _scan_states(finder: _Finder, model, graph):
          "a robot moves away from a gathered configuration"),
     )
     step_checks = (
-        ("P1e", "lost-neighbour", lambda s, mv, a, after: lost_neighbour(s, mv, a),
+        ("P1e", "lost-neighbour", lambda ctx, a, after: lost_neighbour(ctx[0], ctx[1], a, ctx[2]),
          "a moving robot ends more than one hop from a robot that was its neighbour"),
-        ("L4", "depth-increase", lambda s, mv, a, after: edge_depth_increased(s, after),
+        ("L4", "depth-increase", lambda ctx, a, after: edge_depth_increased(ctx[3], after),
          "the depth of e_l or e_r increases while the edge keeps its column"),
-        ("L5", "width-increase", lambda s, mv, a, after: width_increased(s, after),
+        ("L5", "width-increase", lambda ctx, a, after: width_increased(ctx[3], after),
          "the width of the configuration increases"),
     )
     for i, state in enumerate(graph.states):
@@ -154,10 +154,12 @@ def _scan_states(finder: _Finder, model, graph):
             if g is not None:
                 start, rounds, _ = _rounds_along(model, graph, path_to(graph, i), ((g, 1),))
                 finder.record(prop, kind, text, start, rounds)
+        if active_step:
+            ctx = (state, moves, neighbourhoods(state), bounds_of(state))
         for j, (action, _) in graph.edges[i] if active_step else ():
-            after = model.after(state, moves, action)
+            after = bounds_of(model.after(state, moves, action))
             for prop, kind, check, text in active_step:
-                if finder.want(prop) and check(state, moves, action, after):
+                if finder.want(prop) and check(ctx, action, after):
                     start, rounds, _ = _rounds_along(model, graph, path_to(graph, i), action)
                     finder.record(prop, kind, text, start, rounds)
             active_step = [c for c in active_step if finder.want(c[0])]

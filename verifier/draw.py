@@ -39,14 +39,15 @@ def trace_svg(doc: dict) -> str:
     h_hi = max(max(h for _, h in pts), ph1) + 2
     pw = (c_hi - c_lo) * SCALE * math.sqrt(3) / 2 + SCALE
     ph = (h_hi - h_lo) * SCALE / 2 + SCALE
-    top = 40.0
-    width = len(states) * (pw + PANEL_GAP)
+    top = 58.0
+    title = f'{doc["property"]} ({doc["lemma"]}) violated, n = {doc["n"]}'
+    width = max(len(states) * (pw + PANEL_GAP), 6.5 * max(len(title), len(doc["description"])) + 12)
     out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0f}" height="{ph + top + 10:.0f}" '
            f'viewBox="0 0 {width:.0f} {ph + top + 10:.0f}" font-family="sans-serif">',
            '<defs><marker id="arrow" markerWidth="8" markerHeight="8" refX="6" refY="3" orient="auto">'
            '<path d="M0,0 L6,3 L0,6 z" fill="#c0392b"/></marker></defs>',
-           f'<text x="6" y="16" font-size="13">{escape(doc["property"])} ({escape(doc["lemma"])}): '
-           f'{escape(doc["description"])}</text>']
+           f'<text x="6" y="16" font-size="13" font-weight="bold">{escape(title)}</text>',
+           f'<text x="6" y="32" font-size="12">{escape(doc["description"])}</text>']
     for k, groups in enumerate(states):
         ox = k * (pw + PANEL_GAP) + SCALE / 2
         xy = lambda c, h: (lambda p: (p[0], p[1] + top))(_xy(c, h, c_lo, h_hi, ox))

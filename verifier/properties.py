@@ -17,7 +17,7 @@ from .rules import is_extreme
 
 __all__ = ["Property", "PROPERTIES", "PROPERTY_IDS", "distance", "deadlocked", "gathered_moves",
            "top_layer_not_descending", "edge_non_extreme_moves", "lowest_edge_robot_moves_to_v1",
-           "lost_neighbour", "edge_depth_increased", "width_increased", "bounds_of"]
+           "neighbourhoods", "lost_neighbour", "edge_depth_increased", "width_increased", "bounds_of"]
 
 
 class Property(NamedTuple):
@@ -95,9 +95,20 @@ def lowest_edge_robot_moves_to_v1(groups, local) -> int | None:
     return None
 
 
-def lost_neighbour(groups, moves, action) -> bool:
+def neighbourhoods(groups) -> list[list[int]]:
+    """For each group, the groups within distance 1 of it (itself included)."""
+    at: dict[tuple[int, int], list[int]] = {}
+    for j, (c, h, _, _) in enumerate(groups):
+        at.setdefault((c, h), []).append(j)
+    return [[j for dc, dh in OFFSETS for j in at.get((c + dc, h + dh), ())] for c, h, _, _ in groups]
+
+
+def lost_neighbour(groups, moves, action, near=None) -> bool:
     """P1e (proof of Lemma 1): after the round, every robot that moved is within distance 1
-    of every robot that was within distance 1 of it before (robots on its vertex included)."""
+    of every robot that was within distance 1 of it before (robots on its vertex included).
+
+    ``near`` is :func:`neighbourhoods` of ``groups``, passed in when it is reused."""
+    near = neighbourhoods(groups) if near is None else near
     activated = dict(action)
     destinations = []
     for i, (c, h, _, k) in enumerate(groups):
@@ -105,36 +116,37 @@ def lost_neighbour(groups, moves, action) -> bool:
         dc, dh = OFFSETS[moves[i]]
         ends = ([(c, h)] if a < k else []) + ([(c + dc, h + dh)] if a else [])
         destinations.append(ends)
-    for i, (c, h, _, _) in enumerate(groups):
-        if not activated.get(i) or moves[i] == STAY:
+    for i, a in action:
+        if moves[i] == STAY:
             continue
         here = destinations[i][-1]
-        for j, (c2, h2, _, _) in enumerate(groups):
-            if distance((c, h), (c2, h2)) <= 1 and any(distance(here, p) > 1 for p in destinations[j]):
-                return True
+        if any(distance(here, p) > 1 for j in near[i] for p in destinations[j]):
+            return True
     return False
 
 
 def bounds_of(groups) -> tuple[int, int, int, dict[int, int]]:
     """``(e_l, e_r, H_t, lowest h per vertical line)`` of a configuration."""
     lowest: dict[int, int] = {}
+    top = None
     for c, h, _, k in groups:
-        if k and (c not in lowest or h < lowest[c]):
-            lowest[c] = h
-    top = max(h for _, h, _, k in groups if k)
+        if k:
+            if c not in lowest or h < lowest[c]:
+                lowest[c] = h
+            if top is None or h > top:
+                top = h
     return min(lowest), max(lowest), top, lowest
 
 
 def edge_depth_increased(before, after) -> bool:
     """L4 (Lemma 4): while ``e_l`` (``e_r``) stays on its column, ``d(e_l)`` (``d(e_r)``)
-    does not increase."""
-    l0, r0, top0, low0 = bounds_of(before)
-    l1, r1, top1, low1 = bounds_of(after)
+    does not increase. Both arguments are :func:`bounds_of` results."""
+    l0, r0, top0, low0 = before
+    l1, r1, top1, low1 = after
     return any(e0 == e1 and top1 - low1[e1] > top0 - low0[e0] for e0, e1 in ((l0, l1), (r0, r1)))
 
 
 def width_increased(before, after) -> bool:
-    """L5 (Lemma 5's first step): the width ``w(C)`` never increases."""
-    l0, r0, _, _ = bounds_of(before)
-    l1, r1, _, _ = bounds_of(after)
-    return r1 - l1 > r0 - l0
+    """L5 (Lemma 5's first step): the width ``w(C)`` never increases. Both arguments are
+    :func:`bounds_of` results."""
+    return after[1] - after[0] > before[1] - before[0]

@@ -102,13 +102,15 @@ def summary_line(result: RunResult) -> str:
     done = result.per_n[-1]["n"] if result.per_n else 0
     unchecked = [row["id"] for row in property_rows(result) if row["status"] == "not checked"]
     tail = f"; not checked: {', '.join(unchecked)}" if unchecked else ""
-    counts = f"{states} distinct states, {transitions} transitions, n <= {done}"
+    counts = f"{states} distinct states, {transitions} transitions"
     if result.status == "violated":
         first = ", ".join(f"{p} at n = {v.n}" for p, v in result.violations.items())
-        return f"Result: violated. {len(result.violations)} properties violated ({first}); {counts}{tail}."
+        return (f"Result: violated. {len(result.violations)} of the checked properties violated ({first}); "
+                f"searched n <= {done}, {counts}{tail}.")
     if result.status == "incomplete":
         return f"Result: incomplete. {result.incomplete}; nothing is claimed to hold; {counts}{tail}."
-    return f"Result: holds. Every checked property holds for every swarm of n <= {result.max_robots} robots ({counts}){tail}."
+    return (f"Result: holds. Every checked property holds for every swarm of n <= {result.max_robots} "
+            f"robots ({counts}){tail}.")
 
 
 def terminal_text(result: RunResult, doc: dict, report_dir: str) -> str:
