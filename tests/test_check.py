@@ -167,3 +167,12 @@ def test_livelock_trace_is_a_fair_lasso():
     v = result.violations["P3"]
     assert v.kind == "livelock" and v.trace["loop_back_to"] is not None
     replay(v.trace)
+
+
+def test_mutants_command(capsys):
+    assert main(["mutants", "--max-robots", "3", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert len(doc["mutants"]) == 176 and doc["killed"] + doc["survived"] == 176
+    assert doc["killed"] > 100
+    for m in doc["mutants"]:
+        assert (m["status"] == "killed") == bool(m["properties"])
