@@ -264,3 +264,40 @@ def reference_first_violations(table, max_robots, agreement="one-axis", multipli
             if first[p] is None:
                 first[p] = n
     return first
+
+
+# ---------------------------------------------------------------- naive worst-case epochs
+
+def naive_worst_epochs(table, positions, frames):
+    """SPEC §6 by brute force: over (labelled configuration, set A activated this epoch),
+    every non-empty subset of robots each round; the maximum index of the epoch in which
+    the configuration becomes gathered. Only for tables whose rounds cannot cycle."""
+    n = len(positions)
+    full = frozenset(range(n))
+    memo = {}
+    on_path = set()
+
+    def value(pos, done):
+        key = (pos, done)
+        if key in memo:
+            return memo[key]
+        if key in on_path:
+            raise RuntimeError("a cycle of rounds: the naive computation needs an acyclic table")
+        on_path.add(key)
+        moves = [robot_move(table, pos, frames, r) for r in range(n)]
+        best = 0
+        for sub in subsets(n):
+            new = normal(step(pos, moves, sub))
+            acc = done | frozenset(sub)
+            if len(set(new)) == 1:
+                best = max(best, 1)
+            elif acc == full:
+                best = max(best, 1 + value(new, frozenset()))
+            elif (new, acc) != key:
+                best = max(best, value(new, acc))
+        on_path.discard(key)
+        memo[key] = best
+        return best
+
+    start = normal(tuple(positions))
+    return 0 if len(set(start)) == 1 else value(start, frozenset())

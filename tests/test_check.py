@@ -43,10 +43,18 @@ def test_cli_paper_json_document(tmp_path, capsys):
     assert [r["n"] for r in doc["per_n"]] == [1, 2, 3, 4, 5]
     assert [r["initial_configurations"] for r in doc["per_n"]] == [1, 2, 7, 24, 99]
     assert doc["per_n"][0] == {"n": 1, "initial_configurations": 1, "states": 1, "transitions": 0,
-                               "worst_epochs": None, "seconds": doc["per_n"][0]["seconds"]}
+                               "worst_epochs": 0, "worst_epochs_configuration": [[0, 0, 1]],
+                               "fsync_worst_rounds": 0, "epoch_states": 1,
+                               "seconds": doc["per_n"][0]["seconds"]}
     assert set(doc["properties"]) == {"P1", "P1e", "P2", "P3", "P4", "L2", "L3", "L4", "L5", "L6"}
-    assert doc["properties"]["P4"]["status"] == "not checked"
-    assert all(p["status"] == "holds" for k, p in doc["properties"].items() if k != "P4")
+    assert all(p["status"] == "holds" for p in doc["properties"].values())
+    assert [r["worst_epochs"] for r in doc["per_n"]] == [0, 1, 2, 3, 4]
+    assert all(r["worst_epochs"] <= 2.5 * (r["n"] + 1) for r in doc["per_n"])
+    assert doc["epochs"]["distribution_n"] == 5 and sum(doc["epochs"]["distribution"].values()) == 99
+    for name in doc["epochs"]["plots"]:
+        assert (tmp_path / name).stat().st_size > 1000
+    assert main(["replay", str(tmp_path / doc["epochs"]["witness"])]) == 0
+    assert "| 5 | 4 |" in (tmp_path / "summary.md").read_text()
     assert json.loads((tmp_path / "summary.json").read_text()) == doc
     assert "| P1 | Lemma 1 | holds |" in (tmp_path / "summary.md").read_text()
 
@@ -88,7 +96,7 @@ def test_direction_only_breaks_the_paper_at_two_robots(tmp_path):
 
 
 def test_reports_are_deterministic_apart_from_timings(tmp_path):
-    table = write_table(tmp_path, {"name": "b", "rules": {**paper_rules(), "000100": "N"}})
+    table = write_table(tmp_path, {"name": "b", "rules": {**paper_rules(), "001110": "stay"}})
     docs = []
     for k in range(2):
         d = tmp_path / f"r{k}"
@@ -97,6 +105,8 @@ def test_reports_are_deterministic_apart_from_timings(tmp_path):
     strip = lambda text: re.sub(r'("seconds": )[0-9.]+', r"\1T", text)
     strip_md = lambda text: re.sub(r"\| [0-9.]+ \|\n", "| T |\n", text)
     a, b = docs
+    for plot in ("epochs.png", "epochs.svg", "epochs-distribution.png", "epochs-distribution.svg"):
+        assert (a / plot).read_bytes() == (b / plot).read_bytes()
     assert strip((a / "summary.json").read_text()) == strip((b / "summary.json").read_text())
     assert strip_md((a / "summary.md").read_text()) == strip_md((b / "summary.md").read_text())
     names = sorted(p.name for p in (a / "traces").iterdir())
@@ -105,13 +115,23 @@ def test_reports_are_deterministic_apart_from_timings(tmp_path):
         assert (a / "traces" / name).read_bytes() == (b / "traces" / name).read_bytes()
 
 
+def test_epochs_not_checked_when_p3_fails(tmp_path, capsys):
+    table = write_table(tmp_path, {"name": "b", "rules": {**paper_rules(), "001000": "stay", "000010": "stay"}})
+    main(["--max-robots", "3", "--algorithm", table, "--json", "--report-dir", str(tmp_path / "r")])
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["properties"]["P4"]["status"] == "not checked"
+    assert "P3 fails at n = 2" in doc["properties"]["P4"]["reason"]
+    assert [r["worst_epochs"] for r in doc["per_n"]] == [0, None, None]
+
+
 def test_stale_traces_are_removed(tmp_path):
     reports = tmp_path / "r"
     table = write_table(tmp_path, {"name": "b", "rules": {**paper_rules(), "000100": "N"}})
     main(["--max-robots", "3", "--algorithm", table, "--report-dir", str(reports), "--quiet"])
     assert list((reports / "traces").iterdir())
     main(["--max-robots", "3", "--report-dir", str(reports), "--quiet"])
-    assert not list((reports / "traces").iterdir())
+    assert sorted(p.name for p in (reports / "traces").iterdir()) == \
+        ["witness-n3.json", "witness-n3.svg", "witness-n3.txt"]
 
 
 def test_properties_subset(tmp_path, capsys):

@@ -12,9 +12,11 @@ guaranteed shortest.
 from __future__ import annotations
 
 import time
+from collections import Counter
 from dataclasses import dataclass, field
 
 from .configuration import apply
+from .epochs import Unbounded, bounds, fsync_rounds, witness_rounds, worst_epochs
 from .explore import SearchLimit, explore, path_to
 from .livelock import fair_cycle, livelock_components
 from .polygon import escape_path, leaves_polygon, polygon_of, reachable_extremes
@@ -28,8 +30,10 @@ from .trace import ReplayError, Swarm, build_trace, pick_robots, replay, swarm_o
 __all__ = ["Violation", "RunResult", "run", "NOT_YET"]
 
 #: Properties this version cannot check yet, with the reason reported.
-NOT_YET = {"P4": "exact epochs are not implemented yet"}
+NOT_YET: dict[str, str] = {}
 _BY_ID = {p.id: p for p in PROPERTIES}
+NO_EPOCHS = {"worst_epochs": None, "worst_epochs_configuration": None, "fsync_worst_rounds": None,
+             "epoch_states": None}
 
 
 class InternalError(Exception):
@@ -58,6 +62,12 @@ class RunResult:
     incomplete: str | None = None
     mirror_reduced: bool = False
     frames_explicit: bool = False
+    #: Why P4 could not be computed (P3 fails: epochs are unbounded), if so.
+    epochs_unavailable: str | None = None
+    #: For the largest n with epochs: worst-case epochs -> number of initial configurations.
+    epochs_distribution: dict[int, int] | None = None
+    #: A schedule attaining the worst case at the largest n with epochs (a P4 trace).
+    witness: dict | None = None
 
     @property
     def status(self) -> str:
@@ -209,6 +219,44 @@ def _scan_livelock(finder: _Finder, model, graph):
         return
 
 
+def _scan_epochs(result: RunResult, finder: _Finder, model, initial, n: int) -> dict:
+    """P4: exact worst-case epochs of every initial configuration, a witness for the worst."""
+    empty = dict(NO_EPOCHS)
+    p3 = result.violations.get("P3") or next(iter(finder.found.get("P3", [])), None)
+    if p3 is not None and not result.epochs_unavailable:
+        result.epochs_unavailable = f"P3 fails at n = {p3.n}: epochs are unbounded"
+    if result.epochs_unavailable:
+        return empty
+    try:
+        graph, values, component_of, starts = worst_epochs(model, initial)
+    except Unbounded as exc:
+        result.epochs_unavailable = f"at n = {n}: {exc}"
+        return empty
+    per_state = [values[graph.index[starts[s]]] for s in initial]
+    worst = max(per_state)
+    arg = initial[per_state.index(worst)]
+    result.epochs_distribution = dict(sorted(Counter(per_state).items()))
+    start, rounds, _ = witness_rounds(model, graph, values, component_of, graph.index[starts[arg]])
+    over = worst > bounds(n)["paper"]
+    doc = build_trace(prop=_BY_ID["P4"], kind="bound" if over else "worst-case",
+                      description=f"a schedule attaining the worst case: gathered in epoch {worst}"
+                                  + (f", above 5/2 (n+1) = {bounds(n)['paper']}" if over else ""),
+                      table=model.table, scheduler=model.scheduler, agreement=model.agreement,
+                      start=start, rounds=rounds, epochs=worst)
+    try:
+        replay(doc)
+    except ReplayError as exc:
+        raise InternalError(f"the worst-case witness did not replay: {exc}") from None
+    result.witness = doc
+    if over and finder.want("P4"):
+        finder.found.setdefault("P4", []).append(Violation("P4", n, "bound", doc["description"], doc))
+    fsync = [fsync_rounds(model, s) for s in initial]
+    return {"worst_epochs": worst,
+            "worst_epochs_configuration": [[c, h, k] for c, h, _, k in arg],
+            "fsync_worst_rounds": None if None in fsync else max(fsync),
+            "epoch_states": len(graph.states)}
+
+
 def run(table: RuleTable, *, max_robots: int, agreement: str = "one-axis", multiplicity: bool = False,
         properties=PROPERTY_IDS, symmetry: bool = True, stop_at_first: bool = False,
         max_states: int | None = None, progress=None) -> RunResult:
@@ -228,12 +276,12 @@ def run(table: RuleTable, *, max_robots: int, agreement: str = "one-axis", multi
                 _scan_polygon(finder, model, graph)
             if "P3" in finder.wanted:
                 _scan_livelock(finder, model, graph)
+            epochs = _scan_epochs(result, finder, model, initial, n) if "P4" in result.checked else NO_EPOCHS
             for prop, found in finder.found.items():
                 result.violations[prop] = min(found, key=lambda v: len(v.trace["steps"]))
             result.per_n.append({"n": n, "initial_configurations": len(graph.initial),
                                  "states": len(graph.states), "transitions": graph.transitions,
-                                 "worst_epochs": None,
-                                 "seconds": round(time.perf_counter() - started, 3)})
+                                 **epochs, "seconds": round(time.perf_counter() - started, 3)})
             if stop_at_first and result.violations:
                 break
     except SearchLimit as exc:
@@ -252,6 +300,8 @@ def property_rows(result: RunResult) -> list[dict]:
             status, reason = "not checked", "not selected with --properties"
         elif p.id in NOT_YET:
             status, reason = "not checked", NOT_YET[p.id]
+        elif p.id == "P4" and v is None and result.epochs_unavailable:
+            status, reason = "not checked", result.epochs_unavailable
         elif v is not None:
             status, reason = "violated", v.description
         elif result.incomplete:

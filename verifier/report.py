@@ -9,6 +9,7 @@ from pathlib import Path
 
 from .check import RunResult, property_rows
 from .draw import trace_svg
+from .epochs import bounds
 from .trace import trace_text
 
 __all__ = ["summary_document", "write_reports", "terminal_text", "summary_line"]
@@ -42,7 +43,19 @@ def summary_document(result: RunResult) -> dict:
         "incomplete_reason": result.incomplete,
         "per_n": result.per_n,
         "properties": properties,
+        "epochs": _epochs_section(result),
     }
+
+
+def _epochs_section(result: RunResult) -> dict | None:
+    rows = [r for r in result.per_n if r["worst_epochs"] is not None]
+    if not rows:
+        return None
+    return {"bounds": {str(r["n"]): bounds(r["n"]) for r in rows},
+            "distribution_n": rows[-1]["n"],
+            "distribution": {str(k): v for k, v in (result.epochs_distribution or {}).items()},
+            "witness": f"traces/witness-n{rows[-1]['n']}.json" if result.witness else None,
+            "units": "epochs (SPEC §6); under FSYNC an epoch is a round"}
 
 
 def write_reports(result: RunResult, directory: str | Path) -> dict:
@@ -50,8 +63,9 @@ def write_reports(result: RunResult, directory: str | Path) -> dict:
     directory = Path(directory)
     traces = directory / "traces"
     traces.mkdir(parents=True, exist_ok=True)
-    for old in traces.glob("*-n*.*"):
-        if old.suffix in (".json", ".txt", ".svg"):
+    stale = list(traces.glob("*-n*.*")) + list(directory.glob("epochs*.png")) + list(directory.glob("epochs*.svg"))
+    for old in stale:
+        if old.suffix in (".json", ".txt", ".svg", ".png"):
             old.unlink()
     for v in result.violations.values():
         base = directory / trace_name(v.prop, v.n)
@@ -59,6 +73,14 @@ def write_reports(result: RunResult, directory: str | Path) -> dict:
         base.with_suffix(".txt").write_text(trace_text(v.trace), encoding="utf-8")
         base.with_suffix(".svg").write_text(trace_svg(v.trace), encoding="utf-8")
     doc = summary_document(result)
+    if result.witness:
+        base = directory / doc["epochs"]["witness"]
+        base.with_suffix(".json").write_text(json.dumps(result.witness, indent=1) + "\n", encoding="utf-8")
+        base.with_suffix(".txt").write_text(trace_text(result.witness), encoding="utf-8")
+        base.with_suffix(".svg").write_text(trace_svg(result.witness), encoding="utf-8")
+    if doc["epochs"]:
+        from .plots import epoch_plots
+        doc["epochs"]["plots"] = epoch_plots(result, directory)
     (directory / "summary.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
     (directory / "summary.md").write_text(markdown(result, doc), encoding="utf-8")
     return doc
@@ -91,8 +113,32 @@ def markdown(result: RunResult, doc: dict) -> str:
     lines += ["| " + " | ".join(map(str, row)) + " |" for row in _per_n_rows(result)]
     lines += ["", "| property | claim | status | first n | trace |", "|---|---|---|---|---|"]
     lines += ["| " + " | ".join(row) + " |" for row in _property_table_rows(doc)]
+    epochs = _epochs_rows(result)
+    if epochs:
+        lines += ["", "Worst-case epochs over all SSYNC schedules, exact (SPEC §6):", "",
+                  "| n | worst-case epochs | attained by | 5/2·(n+1) | 2n | n/2 | FSYNC worst rounds |",
+                  "|---|---|---|---|---|---|---|"]
+        lines += ["| " + " | ".join(map(str, row)) + " |" for row in epochs]
+        plots = doc["epochs"].get("plots") or []
+        lines += [""] + [f"![{name}]({name})" for name in plots if name.endswith(".png")]
     lines += ["", summary_line(result), ""]
     return "\n".join(lines)
+
+
+def _configuration_text(cells) -> str:
+    return " ".join(f"({c},{h})" + (f"x{k}" if k > 1 else "") for c, h, k in cells)
+
+
+def _epochs_rows(result: RunResult) -> list[tuple]:
+    rows = []
+    for r in result.per_n:
+        if r["worst_epochs"] is None:
+            continue
+        b = bounds(r["n"])
+        rows.append((r["n"], r["worst_epochs"], _configuration_text(r["worst_epochs_configuration"]),
+                     f"{b['paper']:g}", f"{b['later_2n']:g}", f"{b['lower_n_over_2']:g}",
+                     "-" if r["fsync_worst_rounds"] is None else r["fsync_worst_rounds"]))
+    return rows
 
 
 def summary_line(result: RunResult) -> str:
@@ -125,5 +171,10 @@ def terminal_text(result: RunResult, doc: dict, report_dir: str) -> str:
     for pid, lemma, status, first, trace in _property_table_rows(doc):
         where = f"{report_dir}/{trace}" if trace.startswith("traces/") else trace
         lines.append(f"{pid:<9} {lemma:<17} {status:<28} {first:>7}  {where}")
+    epochs = _epochs_rows(result)
+    if epochs:
+        lines += ["", f"{'n':>3}  {'worst epochs':>12}  {'5/2(n+1)':>8}  {'2n':>4}  {'n/2':>4}  {'FSYNC rounds':>12}  attained by"]
+        for n, worst, conf, paper, later, lower, fsync in epochs:
+            lines.append(f"{n:>3}  {worst:>12}  {paper:>8}  {later:>4}  {lower:>4}  {fsync:>12}  {conf}")
     lines += ["", summary_line(result)]
     return "\n".join(lines)

@@ -93,10 +93,16 @@ def pick_robots(swarm: Swarm, vertex, frame: int, count: int, taken: set) -> lis
 
 
 def build_trace(*, prop, kind: str, description: str, table: RuleTable, scheduler: str, agreement: str,
-                start: Swarm, rounds, loop_back_to: int | None = None) -> dict:
-    """Run ``rounds`` (each a list of activated robot names) from ``start`` and record the trace."""
+                start: Swarm, rounds, loop_back_to: int | None = None, epochs: int | None = None) -> dict:
+    """Run ``rounds`` (each a list of activated robot names) from ``start`` and record the trace.
+
+    With ``epochs`` (a worst-case witness, P4) every step is marked with the
+    epoch it belongs to (SPEC §6) and the document claims that gathering happens
+    in epoch ``epochs``.
+    """
     swarm = start.copy()
     steps = []
+    epoch_of = epoch_numbers(rounds, len(start.positions))
     for k, activated in enumerate(rounds, 1):
         activated = sorted(set(activated))
         moves = swarm.step(table, activated)
@@ -113,7 +119,9 @@ def build_trace(*, prop, kind: str, description: str, table: RuleTable, schedule
                           for (v, f, m), ids in sorted(entries.items(), key=lambda x: (-x[0][0][1], x[0][0][0], x[0][1]))],
             "configuration": swarm.groups(),
         })
-    return {
+        if epochs is not None:
+            steps[-1]["epoch"] = epoch_of[k - 1]
+    doc = {
         "format": FORMAT,
         "property": prop.id,
         "lemma": prop.lemma,
@@ -129,6 +137,21 @@ def build_trace(*, prop, kind: str, description: str, table: RuleTable, schedule
         "steps": steps,
         "loop_back_to": loop_back_to,
     }
+    if epochs is not None:
+        doc["epochs"] = epochs
+    return doc
+
+
+def epoch_numbers(rounds, n: int) -> list[int]:
+    """The epoch (SPEC §6: shortest runs of rounds activating every robot, back to back
+    from round 1) that each round belongs to."""
+    numbers, epoch, seen = [], 1, set()
+    for activated in rounds:
+        numbers.append(epoch)
+        seen.update(activated)
+        if len(seen) == n:
+            epoch, seen = epoch + 1, set()
+    return numbers
 
 
 def load_trace(path) -> dict:
@@ -195,6 +218,8 @@ def _check_violation(doc, table, history, activations, moves_taken):
                 and all(final.move(table, r) == STAY for r in range(len(final.positions))))
     if prop == "P3" and kind == "livelock":
         return _fair_lasso(doc, history, activations, moves_taken)
+    if prop == "P4":
+        return _attains_epochs(doc, history, activations)
     if not activations:
         return False
     before, after, moved = history[-2], history[-1], moves_taken[-1]
@@ -223,6 +248,24 @@ def _check_violation(doc, table, history, activations, moves_taken):
         return any(before.positions[r][0] in (l0, r0) and before.positions[r][1] == low0[before.positions[r][0]]
                    and before.local_move(table, r) == S for r in woken)
     return False
+
+
+def _attains_epochs(doc, history, activations):
+    """A worst-case witness: the robots gather for the first time in the last step, in the
+    claimed epoch; as a P4 violation (kind ``bound``) that epoch exceeds 5/2 (n+1)."""
+    n = len(history[0].positions)
+    claimed = doc.get("epochs")
+    gathered = [len(set(h.positions)) == 1 for h in history]
+    if not isinstance(claimed, int):
+        return False
+    if not activations:
+        return claimed == 0 and gathered[0]
+    if any(gathered[:-1]) or not gathered[-1]:
+        return False
+    numbers = epoch_numbers(activations, n)
+    if any(step.get("epoch") != e for step, e in zip(doc["steps"], numbers)):
+        return False
+    return numbers[-1] == claimed and (doc["kind"] != "bound" or claimed > 2.5 * (n + 1))
 
 
 def _fair_lasso(doc, history, activations, moves_taken):
@@ -281,6 +324,9 @@ def replay(doc: dict) -> str:
         history.append(swarm.copy())
     if not _check_violation(doc, table, history, activations, moves_taken):
         raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
+    if doc["kind"] == "worst-case":
+        return (f"replayed: {len(doc['steps'])} steps, n = {len(positions)}; the schedule gathers "
+                f"in epoch {doc['epochs']} as claimed")
     return (f"replayed: {len(doc['steps'])} steps, n = {len(positions)}; "
             f"{doc['property']} ({doc['kind']}) is violated as claimed")
 
@@ -301,7 +347,8 @@ def trace_text(doc: dict) -> str:
     window = {}
     for groups in configs:
         window.update({v: "." for v in _marks(groups)})
-    lines = [f"{doc['property']} ({doc['lemma']}) violated: {doc['description']}",
+    verdict = "witness" if doc["kind"] == "worst-case" else "violated"
+    lines = [f"{doc['property']} ({doc['lemma']}) {verdict}: {doc['description']}",
              f"algorithm {doc['algorithm']['name']!r}, scheduler {doc['scheduler']}, "
              f"agreement {doc['agreement']}, n = {doc['n']}",
              f"coordinates: {doc['units']}; digits are robot counts", "",
@@ -310,12 +357,13 @@ def trace_text(doc: dict) -> str:
                  for r in doc["initial"])]
     lines += ["  " + line for line in grid_lines({**window, **_marks(initial)}, margin=1)]
     for step in doc["steps"]:
+        epoch = f" [epoch {step['epoch']}]" if "epoch" in step else ""
         acts = "; ".join(
             f"{e['count']} at ({e['vertex'][0]},{e['vertex'][1]})"
             f"{'' if e['frame'] == 'identity' else ' [' + e['frame'] + ']'} -> {e['move']}"
             f" (robot{'s' if e['count'] > 1 else ''} {','.join(map(str, e['robots']))})"
             for e in step["activated"])
-        lines += ["", f"Step {step['step']}: activate {acts}"]
+        lines += ["", f"Step {step['step']}{epoch}: activate {acts}"]
         lines += ["  " + line for line in grid_lines({**window, **_marks(step["configuration"])}, margin=1)]
     if doc.get("loop_back_to") is not None:
         lines += ["", f"Back to state {doc['loop_back_to']} (up to translation): the cycle repeats forever, "
