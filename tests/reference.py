@@ -82,7 +82,11 @@ def step(positions, moves, subset):
     return tuple(new)
 
 
-def subsets(n):
+def subsets(n, scheduler="ssync"):
+    """The activation sets of one round: every non-empty subset (SSYNC) or everybody (FSYNC)."""
+    if scheduler == "fsync":
+        yield tuple(range(n))
+        return
     for k in range(1, n + 1):
         yield from combinations(range(n), k)
 
@@ -152,7 +156,7 @@ def inside_polygon(initial, p):
     return c0 <= c <= c1 and h <= h1 and h >= h0 - (c - c0) and h >= h0 - (c1 - c)
 
 
-def leaves_polygon(table, positions, frames):
+def leaves_polygon(table, positions, frames, scheduler="ssync"):
     """P2 for one initial configuration: absolute coordinates, stop at the first escape."""
     seen = {positions}
     todo = [positions]
@@ -163,7 +167,7 @@ def leaves_polygon(table, positions, frames):
         if not connected(pos):
             continue
         moves = [robot_move(table, pos, frames, r) for r in range(len(pos))]
-        for sub in subsets(len(pos)):
+        for sub in subsets(len(pos), scheduler):
             new = step(pos, moves, sub)
             if new not in seen:
                 seen.add(new)
@@ -171,7 +175,7 @@ def leaves_polygon(table, positions, frames):
     return False
 
 
-def fair_livelock(table, starts, frames_of, n):
+def fair_livelock(table, starts, frames_of, n, scheduler="ssync"):
     """A reachable cycle through non-gathered connected states, with an epoch boundary
     (every robot activated since the last one) and a move on it."""
     full = frozenset(range(n))
@@ -185,7 +189,7 @@ def fair_livelock(table, starts, frames_of, n):
         if not connected(pos) or len(set(pos)) == 1:
             continue
         moves = [robot_move(table, pos, frames, r) for r in range(n)]
-        for sub in subsets(n):
+        for sub in subsets(n, scheduler):
             new = normal(step(pos, moves, sub))
             frames_of.setdefault(new, frames)
             acc = done | set(sub)
@@ -205,7 +209,7 @@ def fair_livelock(table, starts, frames_of, n):
     return False
 
 
-def reference_first_violations(table, max_robots, agreement="one-axis", multiplicity=False):
+def reference_first_violations(table, max_robots, agreement="one-axis", multiplicity=False, scheduler="ssync"):
     """For each property, the first n <= max_robots at which it fails, or None."""
     frame_set = ("identity",) if frame_invariant(table, agreement) else AGREEMENT_FRAMES[agreement]
     first = dict.fromkeys(REFERENCE_PROPERTIES)
@@ -237,7 +241,7 @@ def reference_first_violations(table, max_robots, agreement="one-axis", multipli
                 bad.add("P3")
             else:
                 live.add((pos, frames))
-            for sub in subsets(n):
+            for sub in subsets(n, scheduler):
                 new = step(pos, moves, sub)
                 bad |= step_violations(table, pos, frames, sub, moves, new)
                 key = (normal(new), frames)
@@ -246,7 +250,7 @@ def reference_first_violations(table, max_robots, agreement="one-axis", multipli
                 if key not in seen:
                     seen.add(key)
                     todo.append(key)
-        if any(leaves_polygon(table, positions, frames) for positions, frames in initials):
+        if any(leaves_polygon(table, positions, frames, scheduler) for positions, frames in initials):
             bad.add("P2")
         # Any fair livelock projects onto a cycle of moving rounds between live
         # states; only when one exists is the (costly) fairness product built.
@@ -257,7 +261,7 @@ def reference_first_violations(table, max_robots, agreement="one-axis", multipli
                 by_frames.setdefault(frames, []).append(normal(positions))
             for frames, starts in by_frames.items():
                 frames_of = {s: frames for s in starts}
-                if fair_livelock(table, starts, frames_of, n):
+                if fair_livelock(table, starts, frames_of, n, scheduler):
                     bad.add("P3")
                     break
         for p in bad:

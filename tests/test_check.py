@@ -121,6 +121,7 @@ def test_epochs_not_checked_when_p3_fails(tmp_path, capsys):
     doc = json.loads(capsys.readouterr().out)
     assert doc["properties"]["P4"]["status"] == "not checked"
     assert "P3 fails at n = 2" in doc["properties"]["P4"]["reason"]
+    assert "never gather" in doc["properties"]["P4"]["reason"]
     assert [r["worst_epochs"] for r in doc["per_n"]] == [0, None, None]
 
 

@@ -74,3 +74,15 @@ def test_tables_that_need_explicit_frames(seed):
         moves[view] = rng.choice(DIRECTIONS + (STAY,))
     table = RuleTable(f"random-{seed}", tuple(moves))
     assert_agree(table, 3)
+
+
+@pytest.mark.parametrize("mutant", MUTANTS[::8], ids=[m.label for m in MUTANTS[::8]])
+def test_mutants_under_fsync(mutant):
+    expected = reference_first_violations(mutant.table, 5, scheduler="fsync")
+    assert fast_first_violations(mutant.table, 5, scheduler="fsync") == expected
+
+
+@pytest.mark.parametrize("agreement,n", [("one-axis", 5), ("direction-only", 3)])
+def test_paper_table_under_fsync(agreement, n):
+    expected = reference_first_violations(PAPER, n, agreement, scheduler="fsync")
+    assert fast_first_violations(PAPER, n, agreement=agreement, scheduler="fsync") == expected

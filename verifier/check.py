@@ -18,7 +18,8 @@ from dataclasses import dataclass, field
 from .configuration import apply
 from .epochs import Unbounded, bounds, fsync_rounds, witness_rounds, worst_epochs
 from .explore import SearchLimit, explore, path_to
-from .livelock import fair_cycle, livelock_components
+from .fsync import FsyncModel
+from .livelock import livelock_components
 from .polygon import escape_path, leaves_polygon, polygon_of, reachable_extremes
 from .properties import (PROPERTIES, PROPERTY_IDS, bounds_of, deadlocked, neighbourhoods, edge_depth_increased,
                          edge_non_extreme_moves, gathered_moves, lost_neighbour,
@@ -162,7 +163,7 @@ def _scan_states(finder: _Finder, model, graph):
         for prop, kind, check, text in active_state:
             g = check(state, moves, local)
             if g is not None:
-                start, rounds, _ = _rounds_along(model, graph, path_to(graph, i), ((g, 1),))
+                start, rounds, _ = _rounds_along(model, graph, path_to(graph, i), model.witness_action(state, g))
                 finder.record(prop, kind, text, start, rounds)
         if active_step:
             ctx = (state, moves, neighbourhoods(state), bounds_of(state))
@@ -209,7 +210,7 @@ def _scan_livelock(finder: _Finder, model, graph):
         entry = component[0]
         start, prefix, swarm = _rounds_along(model, graph, path_to(graph, entry))
         members = {graph.states[i] for i in component}
-        fair = fair_cycle(model, members, swarm.positions, swarm.frames)
+        fair = model.fair_cycle(members, swarm.positions, swarm.frames)
         if fair is None:
             continue
         lead, cycle = fair
@@ -222,21 +223,35 @@ def _scan_livelock(finder: _Finder, model, graph):
 def _scan_epochs(result: RunResult, finder: _Finder, model, initial, n: int) -> dict:
     """P4: exact worst-case epochs of every initial configuration, a witness for the worst."""
     empty = dict(NO_EPOCHS)
-    p3 = result.violations.get("P3") or next(iter(finder.found.get("P3", [])), None)
-    if p3 is not None and not result.epochs_unavailable:
-        result.epochs_unavailable = f"P3 fails at n = {p3.n}: epochs are unbounded"
+    for prop in ("P1", "P3"):
+        v = result.violations.get(prop) or next(iter(finder.found.get(prop, [])), None)
+        if v is not None and not result.epochs_unavailable:
+            result.epochs_unavailable = f"{prop} fails at n = {v.n}: some schedules never gather"
     if result.epochs_unavailable:
         return empty
-    try:
-        graph, values, component_of, starts = worst_epochs(model, initial)
-    except Unbounded as exc:
-        result.epochs_unavailable = f"at n = {n}: {exc}"
+    fsync = [fsync_rounds(model, s) for s in initial]
+    if model.scheduler == "fsync" and None in fsync:
+        result.epochs_unavailable = f"at n = {n}: a run never gathers"
         return empty
-    per_state = [values[graph.index[starts[s]]] for s in initial]
-    worst = max(per_state)
-    arg = initial[per_state.index(worst)]
+    if model.scheduler == "fsync":
+        # An epoch is a round, and the schedule is unique.
+        per_state, epoch_states = fsync, None
+        worst = max(per_state)
+        arg = initial[per_state.index(worst)]
+        start = swarm_of_state(arg)
+        rounds = [list(range(n))] * worst
+    else:
+        try:
+            graph, values, component_of, starts = worst_epochs(model, initial)
+        except Unbounded as exc:
+            result.epochs_unavailable = f"at n = {n}: {exc}"
+            return empty
+        per_state = [values[graph.index[starts[s]]] for s in initial]
+        epoch_states = len(graph.states)
+        worst = max(per_state)
+        arg = initial[per_state.index(worst)]
+        start, rounds, _ = witness_rounds(model, graph, values, component_of, graph.index[starts[arg]])
     result.epochs_distribution = dict(sorted(Counter(per_state).items()))
-    start, rounds, _ = witness_rounds(model, graph, values, component_of, graph.index[starts[arg]])
     over = worst > bounds(n)["paper"]
     doc = build_trace(prop=_BY_ID["P4"], kind="bound" if over else "worst-case",
                       description=f"a schedule attaining the worst case: gathered in epoch {worst}"
@@ -250,18 +265,21 @@ def _scan_epochs(result: RunResult, finder: _Finder, model, initial, n: int) -> 
     result.witness = doc
     if over and finder.want("P4"):
         finder.found.setdefault("P4", []).append(Violation("P4", n, "bound", doc["description"], doc))
-    fsync = [fsync_rounds(model, s) for s in initial]
     return {"worst_epochs": worst,
             "worst_epochs_configuration": [[c, h, k] for c, h, _, k in arg],
             "fsync_worst_rounds": None if None in fsync else max(fsync),
-            "epoch_states": len(graph.states)}
+            "epoch_states": epoch_states}
 
 
-def run(table: RuleTable, *, max_robots: int, agreement: str = "one-axis", multiplicity: bool = False,
+MODELS = {"ssync": SsyncModel, "fsync": FsyncModel}
+
+
+def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreement: str = "one-axis",
+        multiplicity: bool = False,
         properties=PROPERTY_IDS, symmetry: bool = True, stop_at_first: bool = False,
         max_states: int | None = None, progress=None) -> RunResult:
-    """Check ``table`` for every n up to ``max_robots`` (SPEC §5 ssync)."""
-    model = SsyncModel(table, agreement, symmetry)
+    """Check ``table`` for every n up to ``max_robots`` under ``scheduler`` (SPEC §5)."""
+    model = MODELS[scheduler](table, agreement, symmetry)
     result = RunResult(table, model.scheduler, agreement, multiplicity, max_robots, tuple(properties),
                        mirror_reduced=model.mirror, frames_explicit=model.frames_explicit)
     try:

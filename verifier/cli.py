@@ -9,7 +9,7 @@ import time
 
 from tqdm import tqdm
 
-from .check import run
+from .check import MODELS, run
 from .enumerate import count_with_multiplicity, fixed_configurations
 from .errors import ExitCode, InputError
 from .grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY, mirror_packed
@@ -149,12 +149,12 @@ def _states_progress(max_robots: int):
 
 
 def cmd_check(args) -> int:
-    if args.scheduler != "ssync":
-        raise InputError(f"verify: --scheduler {args.scheduler}: only ssync is implemented so far")
+    if args.scheduler not in MODELS:
+        raise InputError(f"verify: --scheduler {args.scheduler}: not implemented yet")
     table = resolve_table(args.algorithm)
     bar, update = _states_progress(args.max_robots)
     with bar:
-        result = run(table, max_robots=args.max_robots, agreement=args.agreement,
+        result = run(table, max_robots=args.max_robots, scheduler=args.scheduler, agreement=args.agreement,
                      multiplicity=args.multiplicity, properties=args.properties,
                      symmetry=not args.no_symmetry, max_states=args.max_states, progress=update)
     doc = write_reports(result, args.report_dir)

@@ -120,6 +120,15 @@ class SsyncModel:
             result.append(((action, transform), nxt))
         return result
 
+    def witness_action(self, state: State, group: int):
+        """A round that activates one robot of ``group`` and nobody else."""
+        return ((group, 1),)
+
+    def fair_cycle(self, members, positions, frames):
+        """A fair cycle inside a component of the state graph (:func:`verifier.livelock.fair_cycle`)."""
+        from .livelock import fair_cycle
+        return fair_cycle(self, members, positions, frames)
+
     # -------------------------------------------------------------- initial states
     def initial_states(self, n: int, multiplicity: bool = False) -> list[State]:
         """Every initial configuration of ``n`` robots (SPEC §4), canonical, each once."""

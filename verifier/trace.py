@@ -293,7 +293,7 @@ def replay(doc: dict) -> str:
             raise ReplayError("robots must be named 0..n-1 in order")
     except (KeyError, TypeError, ValueError) as exc:
         raise ReplayError(f"malformed trace: {exc!r}") from None
-    if doc.get("scheduler") != "ssync":
+    if doc.get("scheduler") not in ("ssync", "fsync"):
         raise ReplayError(f"cannot replay scheduler {doc.get('scheduler')!r}")
     allowed = {"one-axis": ("identity", "mirror"), "two-axis": ("identity",),
                "direction-only": ("identity", "mirror", "flip-y", "rotate-180")}[doc["agreement"]]
@@ -309,6 +309,8 @@ def replay(doc: dict) -> str:
         woken = [r for entry in step["activated"] for r in entry["robots"]]
         if not woken or len(set(woken)) != len(woken) or not set(woken) <= set(range(len(positions))):
             raise ReplayError(f"step {k}: the activated robots must be distinct, known and not none")
+        if doc["scheduler"] == "fsync" and len(woken) != len(positions):
+            raise ReplayError(f"step {k}: under fsync every robot is activated every round")
         for entry in step["activated"]:
             for r in entry["robots"]:
                 if (list(swarm.positions[r]) != entry["vertex"] or FRAME_NAMES[swarm.frames[r]] != entry["frame"]
