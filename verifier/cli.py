@@ -12,7 +12,8 @@ from tqdm import tqdm
 from .check import MODELS, run
 from .enumerate import count_with_multiplicity, fixed_configurations
 from .errors import ExitCode, InputError
-from .grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY, mirror_packed
+from .grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY, mirror_packed, parse_view_key
+from .impossibility import impossibility
 from .mutants import single_view_mutants
 from .picture import LEGEND, view_picture
 from .properties import PROPERTY_IDS
@@ -243,6 +244,39 @@ def cmd_mutants(args) -> int:
     return ExitCode.HOLDS
 
 
+def cmd_impossibility(args) -> int:
+    doc = impossibility()
+    if args.json:
+        print(json.dumps(doc, indent=2))
+    else:
+        print(f"Two adjacent robots, FSYNC, every frame pair and start: "
+              f"{doc['total_tables']} tables over the six one-neighbour views (the empty view stays).")
+        for level in ("direction-only", "one-axis", "two-axis"):
+            print(f"  {level:<15} {doc['working'][level]:>7} tables gather in every case")
+        print()
+        shown = [e for e in doc["examples"] if e["agreement"] == "one-axis" and e["works"]]
+        print(f"{len(shown)} working one-axis tables ({LEGEND}):")
+        for e in shown:
+            blocks = [view_picture(parse_view_key(k), MOVE_NAMES.index(m)) for k, m in e["table"].items()]
+            print()
+            for line in _side_by_side(blocks, per_row=6):
+                print(line)
+        failing = next(e for e in doc["examples"] if e["agreement"] == "direction-only")
+        print(f"A direction-only failure: table {failing['table']}, frames {failing['frames']}, "
+              f"B at {failing['start']} of A: {failing['failure']}.")
+        verdict = "confirmed" if doc["theorem_1_confirmed"] else "REFUTED"
+        print(f"Result: Theorem 1 {verdict}: {doc['working']['direction-only']} tables gather without "
+              f"agreement on an axis's orientation.")
+    return ExitCode.HOLDS if doc["theorem_1_confirmed"] else ExitCode.VIOLATED
+
+
+def _impossibility_parser() -> _Parser:
+    p = _Parser(prog="verify impossibility",
+                description="Theorem 1 by exhaustion over every two-robot table under FSYNC.")
+    p.add_argument("--json", action="store_true", help="print exactly one JSON document")
+    return p
+
+
 def _trace_parser(name: str, text: str) -> _Parser:
     p = _Parser(prog=f"verify {name}", description=text)
     p.add_argument("trace", metavar="TRACE.json")
@@ -283,6 +317,7 @@ SUBCOMMANDS = {
                                      "exit 0 only if it is legal and shows its violation."), cmd_replay),
     "show": (lambda: _trace_parser("show", "Print a trace for people."), cmd_show),
     "mutants": (_mutants_parser, cmd_mutants),
+    "impossibility": (_impossibility_parser, cmd_impossibility),
 }
 
 
@@ -295,7 +330,8 @@ def _top_help() -> str:
             "  table       show a rule table (verify table [--algorithm paper|FILE] [--json])\n"
             "  replay      re-execute a counterexample trace (verify replay TRACE.json)\n"
             "  show        print a trace for people (verify show TRACE.json)\n"
-            "  mutants     check every single-view mutant (verify mutants --max-robots N)\n\n"
+            "  mutants     check every single-view mutant (verify mutants --max-robots N)\n"
+            "  impossibility  Theorem 1 over all 7^6 two-robot tables (verify impossibility [--json])\n\n"
             "Run 'verify --help-check' or 'verify COMMAND --help' for the options.\n\n" + EXIT_CODES_HELP)
 
 
