@@ -15,18 +15,15 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 
-from .configuration import apply
 from .epochs import Unbounded, bounds, fsync_rounds, witness_rounds, worst_epochs
 from .explore import SearchLimit, explore, path_to
 from .fsync import FsyncModel
 from .livelock import livelock_components
 from .polygon import escape_path, leaves_polygon, polygon_of, reachable_extremes
-from .properties import (PROPERTIES, PROPERTY_IDS, bounds_of, deadlocked, neighbourhoods, edge_depth_increased,
-                         edge_non_extreme_moves, gathered_moves, lost_neighbour,
-                         lowest_edge_robot_moves_to_v1, top_layer_not_descending, width_increased)
+from .properties import PROPERTIES, PROPERTY_IDS
 from .rules import RuleTable
 from .ssync import SsyncModel
-from .trace import ReplayError, Swarm, build_trace, pick_robots, replay, swarm_of_state
+from .trace import ReplayError, Swarm, build_trace, replay, swarm_of_state
 
 __all__ = ["Violation", "RunResult", "run", "NOT_YET"]
 
@@ -77,28 +74,6 @@ class RunResult:
         return "incomplete" if self.incomplete else "holds"
 
 
-def _rounds_along(model, graph, path, final_action=None):
-    """Turn a path of the quotient graph into labelled rounds, from the first state's robots."""
-    start = swarm_of_state(graph.states[path[0][0]])
-    swarm = start.copy()
-    rounds = []
-    actions = [label[0] for _, label in path[1:]] + ([final_action] if final_action else [])
-    for k, action in enumerate(actions):
-        state, transform = model.canonical([(c, h, f, 1) for (c, h), f in zip(swarm.positions, swarm.frames)])
-        if state != graph.states[path[k][0]]:
-            raise InternalError("trace construction left the explored graph")
-        taken: set[int] = set()
-        woken = []
-        for g, a in action:
-            c, h, f, _ = state[g]
-            ids = pick_robots(swarm, apply(transform, c, h), f, a, taken)
-            taken.update(ids)
-            woken += ids
-        swarm.step(model.table, woken)
-        rounds.append(sorted(woken))
-    return start, rounds, swarm
-
-
 class _Finder:
     """Collects, per property, the first (shortest) violation at the current n."""
 
@@ -122,56 +97,35 @@ class _Finder:
 
 
 def _scan_states(finder: _Finder, model, graph):
-    """State and step properties, in BFS order so the first hit is the nearest."""
-    state_checks = (
-        ("L2", "no-descent", lambda s, mv, lo: top_layer_not_descending(s, mv),
-         "an activated robot on the top layer H_t does not move down, or a robot moves up"),
-        ("L3", "edge-moves", lambda s, mv, lo: edge_non_extreme_moves(s, lo),
-         "a non-extreme robot on e_l or e_r moves"),
-        ("L6", "lowest-to-v1", lambda s, mv, lo: lowest_edge_robot_moves_to_v1(s, lo),
-         "the lowest robot on e_l or e_r moves to its v1 (S)"),
-        ("P3", "gathered-moves", lambda s, mv, lo: gathered_moves(s, mv),
-         "a robot moves away from a gathered configuration"),
-    )
-    step_checks = (
-        ("P1e", "lost-neighbour", lambda ctx, a, after: lost_neighbour(ctx[0], ctx[1], a, ctx[2]),
-         "a moving robot ends more than one hop from a robot that was its neighbour"),
-        ("L4", "depth-increase", lambda ctx, a, after: edge_depth_increased(ctx[3], after),
-         "the depth of e_l or e_r increases while the edge keeps its column"),
-        ("L5", "width-increase", lambda ctx, a, after: width_increased(ctx[3], after),
-         "the width of the configuration increases"),
-    )
+    """The model's state and step properties, in BFS order so the first hit is the nearest.
+
+    A state check returns ``None`` or the action of a round that shows the
+    violation (``()`` for none: the state itself is the counterexample); a step
+    check judges one explored round.
+    """
     for i, state in enumerate(graph.states):
         if not graph.expanded[i]:
             if finder.want("P1"):
-                start, rounds, _ = _rounds_along(model, graph, path_to(graph, i))
+                start, rounds, _ = model.label_path(graph, path_to(graph, i))
                 finder.record("P1", "disconnection", "the visibility graph becomes disconnected", start, rounds)
             continue
-        active_state = [c for c in state_checks if finder.want(c[0])]
-        active_step = [c for c in step_checks if finder.want(c[0])]
-        deadlock = finder.want("P3") and "deadlock" not in _kinds(finder, "P3")
-        if not (active_state or active_step or deadlock):
+        active_state = [c for c in model.state_checks if finder.want(c[0]) and c[1] not in _kinds(finder, c[0])]
+        active_step = [c for c in model.step_checks if finder.want(c[0])]
+        if not (active_state or active_step):
             if not finder.wanted - set(finder.found):
                 return
             continue
-        moves = model.moves(state)
-        local = model.local(state)
-        if deadlock and deadlocked(state, moves):
-            start, rounds, _ = _rounds_along(model, graph, path_to(graph, i))
-            finder.record("P3", "deadlock", "a non-gathered configuration in which no robot moves",
-                          start, rounds)
-        for prop, kind, check, text in active_state:
-            g = check(state, moves, local)
-            if g is not None:
-                start, rounds, _ = _rounds_along(model, graph, path_to(graph, i), model.witness_action(state, g))
+        ctx = model.context(state)
+        for prop, kind, text, check in active_state:
+            action = check(ctx, model)
+            if action is not None:
+                start, rounds, _ = model.label_path(graph, path_to(graph, i), action)
                 finder.record(prop, kind, text, start, rounds)
-        if active_step:
-            ctx = (state, moves, neighbourhoods(state), bounds_of(state))
         for j, (action, _) in graph.edges[i] if active_step else ():
-            after = bounds_of(model.after(state, moves, action))
-            for prop, kind, check, text in active_step:
+            after = model.after(state, ctx.moves, action)
+            for prop, kind, text, check in active_step:
                 if finder.want(prop) and check(ctx, action, after):
-                    start, rounds, _ = _rounds_along(model, graph, path_to(graph, i), action)
+                    start, rounds, _ = model.label_path(graph, path_to(graph, i), action)
                     finder.record(prop, kind, text, start, rounds)
             active_step = [c for c in active_step if finder.want(c[0])]
 
@@ -199,16 +153,16 @@ def _scan_polygon(finder: _Finder, model, graph):
         here = path[-1][0]
         j = next(j for j, lab in graph.edges[here] if lab == label)
         path.append((j, label))
-    start, rounds, _ = _rounds_along(model, graph, path)
+    start, rounds, _ = model.label_path(graph, path)
     finder.record("P2", "escape", "a robot leaves the bounding polygon of the initial configuration",
                   start, rounds)
 
 
 def _scan_livelock(finder: _Finder, model, graph):
     """The fair-cycle half of P3 (Theorem 2)."""
-    for component in livelock_components(graph):
+    for component in livelock_components(graph, model.gathered):
         entry = component[0]
-        start, prefix, swarm = _rounds_along(model, graph, path_to(graph, entry))
+        start, prefix, swarm = model.label_path(graph, path_to(graph, entry))
         members = {graph.states[i] for i in component}
         fair = model.fair_cycle(members, swarm.positions, swarm.frames)
         if fair is None:

@@ -31,11 +31,11 @@ from .ssync import view_at
 __all__ = ["livelock_components", "fair_cycle"]
 
 
-def livelock_components(graph: Graph) -> list[list[int]]:
+def livelock_components(graph: Graph, gathered=is_gathered) -> list[list[int]]:
     """The components of non-stuttering rounds among expanded, non-gathered states that
     contain a cycle, those reached soonest first."""
     candidate = {i for i in range(len(graph.states))
-                 if graph.expanded[i] and not is_gathered(graph.states[i])}
+                 if graph.expanded[i] and not gathered(graph.states[i])}
     succ = lambda i: (j for j, _ in graph.edges[i] if j in candidate)
     found = []
     for component in strongly_connected_components(sorted(candidate), succ):

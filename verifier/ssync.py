@@ -22,10 +22,14 @@ table is mirror-invariant, since then mirror images behave as mirror images
 from __future__ import annotations
 
 from itertools import product
+from typing import NamedTuple
 
-from .configuration import FRAME_INDEX, FRAME_NAMES, Group, State, canonical_state, vertices
+from .configuration import FRAME_INDEX, FRAME_NAMES, Group, State, apply, canonical_state, is_gathered, vertices
 from .enumerate import compositions, fixed_configurations, mirror_classes
 from .grid import (AGREEMENT_FRAMES, OFFSETS, STAY, frame_move, frame_view, is_connected, unpack)
+from .properties import (bounds_of, deadlocked, edge_depth_increased, edge_non_extreme_moves,
+                         gathered_moves, lost_neighbour, lowest_edge_robot_moves_to_v1, neighbourhoods,
+                         top_layer_not_descending, width_increased)
 from .rules import RuleTable, is_invariant
 
 __all__ = ["SsyncModel", "view_at"]
@@ -42,6 +46,21 @@ def view_at(cell: tuple[int, int], occupied) -> int:
     return view
 
 
+class Context(NamedTuple):
+    """What the property checks of one state need, computed once per state."""
+
+    state: State
+    moves: list
+    local: list
+    near: list
+    bounds: tuple
+
+
+def _one(check):
+    """Turn a check that names a group into one that names the round activating it."""
+    return lambda ctx, model: None if (g := check(ctx)) is None else model.witness_action(ctx.state, g)
+
+
 class SsyncModel:
     """SSYNC rounds of one rule table under one agreement level.
 
@@ -54,6 +73,8 @@ class SsyncModel:
     """
 
     scheduler = "ssync"
+    #: Properties that do not apply under this scheduler, with the reason.
+    not_applicable: dict[str, str] = {}
 
     def __init__(self, table: RuleTable, agreement: str = "one-axis", symmetry: bool = True):
         self.table = table
@@ -66,6 +87,31 @@ class SsyncModel:
         self.global_move = [[frame_move(FRAME_NAMES[f], table.moves[frame_view(FRAME_NAMES[f], v)])
                              for v in range(64)] for f in range(len(FRAME_NAMES))]
 
+
+    #: Properties of SPEC §7 judged on one state: (id, kind, description, check(ctx, model)),
+    #: the check giving ``None`` or the action of a round that shows the violation.
+    state_checks = (
+        ("P3", "deadlock", "a non-gathered configuration in which no robot moves",
+         lambda ctx, model: () if deadlocked(ctx.state, ctx.moves) else None),
+        ("P3", "gathered-moves", "a robot moves away from a gathered configuration",
+         _one(lambda ctx: gathered_moves(ctx.state, ctx.moves))),
+        ("L2", "no-descent", "an activated robot on the top layer H_t does not move down, or a robot moves up",
+         _one(lambda ctx: top_layer_not_descending(ctx.state, ctx.moves))),
+        ("L3", "edge-moves", "a non-extreme robot on e_l or e_r moves",
+         _one(lambda ctx: edge_non_extreme_moves(ctx.state, ctx.local))),
+        ("L6", "lowest-to-v1", "the lowest robot on e_l or e_r moves to its v1 (S)",
+         _one(lambda ctx: lowest_edge_robot_moves_to_v1(ctx.state, ctx.local))),
+    )
+    #: Properties judged on one round: (id, kind, description, check(ctx, action, groups after)).
+    step_checks = (
+        ("P1e", "lost-neighbour", "a moving robot ends more than one hop from a robot that was its neighbour",
+         lambda ctx, a, after: lost_neighbour(ctx.state, ctx.moves, a, ctx.near)),
+        ("L4", "depth-increase", "the depth of e_l or e_r increases while the edge keeps its column",
+         lambda ctx, a, after: edge_depth_increased(ctx.bounds, bounds_of(after))),
+        ("L5", "width-increase", "the width of the configuration increases",
+         lambda ctx, a, after: width_increased(ctx.bounds, bounds_of(after))),
+    )
+
     # -------------------------------------------------------------- the model
     def canonical(self, groups) -> tuple[State, tuple]:
         return canonical_state(groups, self.mirror)
@@ -73,6 +119,12 @@ class SsyncModel:
     def expand(self, state: State) -> bool:
         """Follow a state only while its visibility graph is connected (SPEC §7, P1)."""
         return is_connected(vertices(state))
+
+    def gathered(self, state: State) -> bool:
+        return is_gathered(state)
+
+    def context(self, state: State) -> Context:
+        return Context(state, self.moves(state), self.local(state), neighbourhoods(state), bounds_of(state))
 
     def views(self, state: State) -> list[int]:
         occupied = vertices(state)
@@ -119,6 +171,29 @@ class SsyncModel:
             nxt, transform = self.canonical(self.after(state, moves, action))
             result.append(((action, transform), nxt))
         return result
+
+    def label_path(self, graph, path, final_action=None):
+        """Turn a path of the stored graph into rounds of labelled robots (for a trace).
+
+        Returns the labelled robots of the first state, the activated robots of
+        each round, and the robots after the last round.
+        """
+        from .trace import pick_robots, swarm_of_state
+        start = swarm_of_state(graph.states[path[0][0]])
+        swarm = start.copy()
+        rounds = []
+        actions = [label[0] for _, label in path[1:]] + ([final_action] if final_action else [])
+        for k, action in enumerate(actions):
+            state, transform = self.canonical([(c, h, f, 1) for (c, h), f in zip(swarm.positions, swarm.frames)])
+            if state != graph.states[path[k][0]]:
+                raise AssertionError("trace construction left the explored graph")
+            taken: set[int] = set()
+            for g, a in action:
+                c, h, f, _ = state[g]
+                taken.update(pick_robots(swarm, apply(transform, c, h), f, a, taken))
+            swarm.step(self.table, sorted(taken))
+            rounds.append(sorted(taken))
+        return start, rounds, swarm
 
     def witness_action(self, state: State, group: int):
         """A round that activates one robot of ``group`` and nobody else."""
