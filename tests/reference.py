@@ -305,3 +305,139 @@ def naive_worst_epochs(table, positions, frames):
 
     start = normal(tuple(positions))
     return 0 if len(set(start)) == 1 else value(start, frozenset())
+
+
+# ---------------------------------------------------------------- the reference under ASYNC
+#
+# Labelled robots, each with the move recorded at its last Look (None when idle);
+# every event one at a time: a Look by an idle robot, or a Move by a robot with a
+# recorded move. Looks that see "stay" are explicit events here (they complete a
+# cycle and matter only for fairness).
+
+ASYNC_PROPERTIES = ("P1", "P1e", "P2", "P3", "L3", "L4", "L5", "L6")
+
+
+def async_events(table, pos, frames, pending):
+    """Every event: (kind, robot, move, positions after, pending after)."""
+    out = []
+    for r in range(len(pos)):
+        if pending[r] is None:
+            m = robot_move(table, pos, frames, r)
+            new_pending = pending if m == STAY else pending[:r] + (m,) + pending[r + 1:]
+            out.append(("look", r, m, pos, new_pending))
+        else:
+            m = pending[r]
+            dc, dh = OFFSETS[m]
+            new = pos[:r] + ((pos[r][0] + dc, pos[r][1] + dh),) + pos[r + 1:]
+            out.append(("move", r, m, new, pending[:r] + (None,) + pending[r + 1:]))
+    return out
+
+
+def async_gathered(pos, pending):
+    return len(set(pos)) == 1 and all(p is None for p in pending)
+
+
+def async_move_violations(table, pos, frames, r, m, new):
+    bad = set()
+    n = len(pos)
+    l0, r0, top0, low0 = edge_facts(pos)
+    l1, r1, top1, low1 = edge_facts(new)
+    if any(q != r and hop(pos[r], pos[q]) <= 1 and hop(new[r], new[q]) > 1 for q in range(n)):
+        bad.add("P1e")
+    on_edge = pos[r][0] in (l0, r0)
+    if on_edge and not extreme(local_view(pos, r, frames[r])):
+        bad.add("L3")
+    if on_edge and pos[r][1] == low0[pos[r][0]] and m == frame_move(frames[r], 3):
+        bad.add("L6")
+    if any(e0 == e1 and top1 - low1[e1] > top0 - low0[e0] for e0, e1 in ((l0, l1), (r0, r1))):
+        bad.add("L4")
+    if r1 - l1 > r0 - l0:
+        bad.add("L5")
+    return bad
+
+
+def async_leaves_polygon(table, positions, frames):
+    start = (tuple(positions), (None,) * len(positions))
+    seen, todo = {start}, [start]
+    while todo:
+        pos, pending = todo.pop()
+        if not all(inside_polygon(positions, p) for p in pos):
+            return True
+        if not connected(pos):
+            continue
+        for _, _, _, new, new_pending in async_events(table, pos, frames, pending):
+            if (new, new_pending) not in seen:
+                seen.add((new, new_pending))
+                todo.append((new, new_pending))
+    return False
+
+
+def async_fair_livelock(table, starts, frames, n):
+    full = frozenset(range(n))
+    g = nx.DiGraph()
+    todo = [(s, (None,) * n, frozenset()) for s in starts]
+    seen = set(todo)
+    while todo:
+        node = todo.pop()
+        pos, pending, done = node
+        if not connected(pos) or async_gathered(pos, pending):
+            continue
+        for kind, r, m, new, new_pending in async_events(table, pos, frames, pending):
+            acc = done | {r} if kind == "move" or m == STAY else done
+            boundary = acc == full
+            nxt = (normal(new), new_pending, frozenset() if boundary else acc)
+            g.add_edge(node, nxt, boundary=boundary, moved=kind == "move")
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    for comp in nx.strongly_connected_components(g):
+        inner = [d for u, v, d in g.subgraph(comp).edges(data=True)]
+        live = all(connected(u[0]) and not async_gathered(u[0], u[1]) for u in comp)
+        if live and any(d["boundary"] for d in inner) and any(d["moved"] for d in inner):
+            return True
+    return False
+
+
+def reference_async_first_violations(table, max_robots, agreement="one-axis", multiplicity=False):
+    """For each property that applies under ASYNC, the first n at which it fails, or None."""
+    frame_set = ("identity",) if frame_invariant(table, agreement) else AGREEMENT_FRAMES[agreement]
+    first = dict.fromkeys(ASYNC_PROPERTIES)
+    for n in range(1, max_robots + 1):
+        bad = set()
+        initials = list(initial_configurations(n, multiplicity, frame_set))
+        seen, todo = set(), []
+        for positions, frames in initials:
+            key = (normal(positions), (None,) * n, frames)
+            if key not in seen:
+                seen.add(key)
+                todo.append(key)
+        while todo:
+            pos, pending, frames = todo.pop()
+            if not connected(pos):
+                bad.add("P1")
+                continue
+            events = async_events(table, pos, frames, pending)
+            if async_gathered(pos, pending):
+                if any(m != STAY for _, _, m, _, _ in events):
+                    bad.add("P3")
+            elif all(kind == "look" and m == STAY for kind, _, m, _, _ in events):
+                bad.add("P3")
+            for kind, r, m, new, new_pending in events:
+                if kind == "move":
+                    bad |= async_move_violations(table, pos, frames, r, m, new)
+                key = (normal(new), new_pending, frames)
+                if key not in seen:
+                    seen.add(key)
+                    todo.append(key)
+        if any(async_leaves_polygon(table, p, f) for p, f in initials):
+            bad.add("P2")
+        if "P3" not in bad and first["P3"] is None:
+            by_frames = {}
+            for positions, frames in initials:
+                by_frames.setdefault(frames, []).append(normal(positions))
+            if any(async_fair_livelock(table, starts, frames, n) for frames, starts in by_frames.items()):
+                bad.add("P3")
+        for p in bad:
+            if first[p] is None:
+                first[p] = n
+    return first

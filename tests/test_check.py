@@ -155,7 +155,7 @@ def test_state_limit_is_incomplete_never_holds(tmp_path, capsys):
 @pytest.mark.parametrize("argv", [["--max-robots", "3", "--algorithm", "/no/such.json"],
                                   ["--max-robots", "3", "--properties", "P9"],
                                   ["--max-robots", "3", "--agreement", "none"],
-                                  ["--max-robots", "3", "--scheduler", "async"],
+                                  ["--max-robots", "3", "--scheduler", "random"],
                                   ["--algorithm", "paper"]])
 def test_bad_input_is_one_line_exit_2(argv, capsys, tmp_path):
     assert main(argv + ["--report-dir", str(tmp_path)]) == 2

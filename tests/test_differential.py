@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from reference import REFERENCE_PROPERTIES, reference_first_violations
+from reference import (ASYNC_PROPERTIES, REFERENCE_PROPERTIES, reference_async_first_violations,
+                       reference_first_violations)
 from verifier.check import run
 from verifier.grid import DIRECTIONS, STAY
 from verifier.mutants import single_view_mutants
@@ -86,3 +87,39 @@ def test_mutants_under_fsync(mutant):
 def test_paper_table_under_fsync(agreement, n):
     expected = reference_first_violations(PAPER, n, agreement, scheduler="fsync")
     assert fast_first_violations(PAPER, n, agreement=agreement, scheduler="fsync") == expected
+
+
+# ---------------------------------------------------------------- ASYNC
+
+def fast_async(table, max_robots, **kwargs):
+    result = run(table, max_robots=max_robots, scheduler="async", **kwargs)
+    assert set(result.not_applicable) == {"L2", "P4"}
+    return {p: (result.violations[p].n if p in result.violations else None) for p in ASYNC_PROPERTIES}
+
+
+@pytest.mark.parametrize("multiplicity", [False, True])
+def test_paper_table_under_async(multiplicity):
+    expected = reference_async_first_violations(PAPER, 4, multiplicity=multiplicity)
+    assert fast_async(PAPER, 4, multiplicity=multiplicity) == expected
+    assert expected["L5"] == 4  # stale moves widen the swarm: Lemma 5 needs SSYNC
+
+
+@pytest.mark.parametrize("mutant", MUTANTS[::8], ids=[m.label for m in MUTANTS[::8]])
+def test_mutants_under_async(mutant):
+    assert fast_async(mutant.table, 4) == reference_async_first_violations(mutant.table, 4)
+
+
+@pytest.mark.parametrize("agreement", ["direction-only", "two-axis"])
+def test_paper_table_under_async_other_agreements(agreement):
+    expected = reference_async_first_violations(PAPER, 3, agreement)
+    assert fast_async(PAPER, 3, agreement=agreement) == expected
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_async_tables_that_need_explicit_frames(seed):
+    rng = random.Random(100 + seed)
+    moves = list(PAPER.moves)
+    for view in rng.sample(range(64), 4):
+        moves[view] = rng.choice(DIRECTIONS + (STAY,))
+    table = RuleTable(f"random-{seed}", tuple(moves))
+    assert fast_async(table, 3) == reference_async_first_violations(table, 3)

@@ -72,3 +72,22 @@ def test_the_agreement_level_limits_frames(traces):
     doc["initial"][0]["frame"] = "mirror"
     with pytest.raises(ReplayError, match="frame"):
         replay(doc)
+
+
+def test_async_traces_replay_and_tampering_is_caught():
+    result = run(PAPER, max_robots=4, scheduler="async")
+    doc = result.violations["L5"].trace
+    assert doc["scheduler"] == "async" and {s["event"] for s in doc["steps"]} == {"look", "move"}
+    assert "violated as claimed" in replay(doc)
+    stale = copy.deepcopy(doc)
+    move = next(s for s in stale["steps"] if s["event"] == "move")
+    move["event"] = "look"
+    with pytest.raises(ReplayError):
+        replay(stale)
+
+
+def test_async_livelock_is_a_fair_lasso():
+    result = run(mutant("100000", S), max_robots=2, scheduler="async")
+    v = result.violations["P3"]
+    assert v.kind == "livelock"
+    assert "violated as claimed" in replay(v.trace)

@@ -15,6 +15,7 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 
+from .asynchronous import AsyncModel
 from .epochs import Unbounded, bounds, fsync_rounds, witness_rounds, worst_epochs
 from .explore import SearchLimit, explore, path_to
 from .fsync import FsyncModel
@@ -25,10 +26,8 @@ from .rules import RuleTable
 from .ssync import SsyncModel
 from .trace import ReplayError, Swarm, build_trace, replay, swarm_of_state
 
-__all__ = ["Violation", "RunResult", "run", "NOT_YET"]
+__all__ = ["Violation", "RunResult", "run", "MODELS", "property_rows"]
 
-#: Properties this version cannot check yet, with the reason reported.
-NOT_YET: dict[str, str] = {}
 _BY_ID = {p.id: p for p in PROPERTIES}
 NO_EPOCHS = {"worst_epochs": None, "worst_epochs_configuration": None, "fsync_worst_rounds": None,
              "epoch_states": None}
@@ -60,6 +59,8 @@ class RunResult:
     incomplete: str | None = None
     mirror_reduced: bool = False
     frames_explicit: bool = False
+    #: Properties that do not apply under the scheduler, with the reason.
+    not_applicable: dict[str, str] = field(default_factory=dict)
     #: Why P4 could not be computed (P3 fails: epochs are unbounded), if so.
     epochs_unavailable: str | None = None
     #: For the largest n with epochs: worst-case epochs -> number of initial configurations.
@@ -79,7 +80,7 @@ class _Finder:
 
     def __init__(self, result: RunResult, model, n: int):
         self.result, self.model, self.n = result, model, n
-        self.wanted = {p for p in result.checked if p not in result.violations and p not in NOT_YET}
+        self.wanted = {p for p in result.checked if p not in result.violations and p not in result.not_applicable}
         self.found: dict[str, list] = {}
 
     def want(self, prop: str) -> bool:
@@ -164,11 +165,11 @@ def _scan_livelock(finder: _Finder, model, graph):
         entry = component[0]
         start, prefix, swarm = model.label_path(graph, path_to(graph, entry))
         members = {graph.states[i] for i in component}
-        fair = model.fair_cycle(members, swarm.positions, swarm.frames)
+        fair = model.fair_cycle(members, swarm)
         if fair is None:
             continue
         lead, cycle = fair
-        rounds = prefix + [list(r) for r in lead] + [list(r) for r in cycle]
+        rounds = prefix + list(lead) + list(cycle)
         finder.record("P3", "livelock", "a cycle that a fair schedule follows forever without gathering",
                       start, rounds, loop_back_to=len(prefix) + len(lead))
         return
@@ -225,7 +226,7 @@ def _scan_epochs(result: RunResult, finder: _Finder, model, initial, n: int) -> 
             "epoch_states": epoch_states}
 
 
-MODELS = {"ssync": SsyncModel, "fsync": FsyncModel}
+MODELS = {"ssync": SsyncModel, "fsync": FsyncModel, "async": AsyncModel}
 
 
 def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreement: str = "one-axis",
@@ -235,7 +236,8 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
     """Check ``table`` for every n up to ``max_robots`` under ``scheduler`` (SPEC §5)."""
     model = MODELS[scheduler](table, agreement, symmetry)
     result = RunResult(table, model.scheduler, agreement, multiplicity, max_robots, tuple(properties),
-                       mirror_reduced=model.mirror, frames_explicit=model.frames_explicit)
+                       mirror_reduced=model.mirror, frames_explicit=model.frames_explicit,
+                       not_applicable=dict(model.not_applicable))
     try:
         for n in range(1, max_robots + 1):
             started = time.perf_counter()
@@ -248,7 +250,8 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
                 _scan_polygon(finder, model, graph)
             if "P3" in finder.wanted:
                 _scan_livelock(finder, model, graph)
-            epochs = _scan_epochs(result, finder, model, initial, n) if "P4" in result.checked else NO_EPOCHS
+            measured = "P4" in result.checked and "P4" not in result.not_applicable
+            epochs = _scan_epochs(result, finder, model, initial, n) if measured else NO_EPOCHS
             for prop, found in finder.found.items():
                 result.violations[prop] = min(found, key=lambda v: len(v.trace["steps"]))
             result.per_n.append({"n": n, "initial_configurations": len(graph.initial),
@@ -270,8 +273,8 @@ def property_rows(result: RunResult) -> list[dict]:
         v = result.violations.get(p.id)
         if p.id not in result.checked:
             status, reason = "not checked", "not selected with --properties"
-        elif p.id in NOT_YET:
-            status, reason = "not checked", NOT_YET[p.id]
+        elif p.id in result.not_applicable:
+            status, reason = "not checked", result.not_applicable[p.id]
         elif p.id == "P4" and v is None and result.epochs_unavailable:
             status, reason = "not checked", result.epochs_unavailable
         elif v is not None:

@@ -24,6 +24,14 @@ def _xy(c, h, c0, htop, ox):
     return ox + (c - c0) * SCALE * math.sqrt(3) / 2, (htop - h) * SCALE / 2
 
 
+def _activations(step: dict) -> list[dict]:
+    """The robots a step activates, as SSYNC/FSYNC entries; an ASYNC Look has no arrow."""
+    if "event" not in step:
+        return step["activated"]
+    move = step["move"] if step["event"] == "move" else "stay"
+    return [{"vertex": step["vertex"], "count": 1, "move": move}]
+
+
 def trace_svg(doc: dict) -> str:
     initial = [{"vertex": r["vertex"], "count": 1} for r in doc["initial"]]
     states = [initial] + [s["configuration"] for s in doc["steps"]]
@@ -72,7 +80,7 @@ def trace_svg(doc: dict) -> str:
             out.append(f'<text x="{x:.1f}" y="{y + 4:.1f}" font-size="10" fill="white" '
                        f'text-anchor="middle">{n}</text>')
         if k < len(steps):
-            for e in steps[k]["activated"]:
+            for e in _activations(steps[k]):
                 c, h = e["vertex"]
                 x, y = xy(c, h)
                 out.append(f'<circle cx="{x:.1f}" cy="{y:.1f}" r="11" fill="none" stroke="#c0392b" '

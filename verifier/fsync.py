@@ -33,11 +33,10 @@ class FsyncModel(SsyncModel):
         """The only round there is activates ``group`` together with everybody else."""
         return self.everybody(state)
 
-    def fair_cycle(self, members, positions, frames):
+    def fair_cycle(self, members, swarm):
         """Follow the deterministic run from the labelled robots until a configuration repeats."""
-        from .trace import Swarm
-        swarm = Swarm(positions, frames)
-        everyone = list(range(len(positions)))
+        swarm = swarm.copy()
+        everyone = list(range(len(swarm.positions)))
         seen: dict = {}
         rounds = []
         while True:

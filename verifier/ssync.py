@@ -199,10 +199,11 @@ class SsyncModel:
         """A round that activates one robot of ``group`` and nobody else."""
         return ((group, 1),)
 
-    def fair_cycle(self, members, positions, frames):
-        """A fair cycle inside a component of the state graph (:func:`verifier.livelock.fair_cycle`)."""
+    def fair_cycle(self, members, swarm):
+        """A fair cycle inside a component of the state graph (:func:`verifier.livelock.fair_cycle`),
+        searched from the labelled robots ``swarm``."""
         from .livelock import fair_cycle
-        return fair_cycle(self, members, positions, frames)
+        return fair_cycle(self, members, swarm.positions, swarm.frames)
 
     # -------------------------------------------------------------- initial states
     def initial_states(self, n: int, multiplicity: bool = False) -> list[State]:

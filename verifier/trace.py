@@ -74,6 +74,45 @@ class Swarm:
         return Swarm(self.positions, self.frames)
 
 
+class AsyncSwarm(Swarm):
+    """Labelled robots under ASYNC: each also has the move it recorded at its last Look
+    (``None`` when idle)."""
+
+    def __init__(self, positions, frames, pending=None):
+        super().__init__(positions, frames)
+        self.pending = list(pending) if pending is not None else [None] * len(self.positions)
+
+    def copy(self) -> "AsyncSwarm":
+        return AsyncSwarm(self.positions, self.frames, self.pending)
+
+    def event(self, table: RuleTable, kind: str, r: int) -> int:
+        """A Look (records the computed move unless it is ``stay``) or a Move (performs the
+        recorded move); returns the move."""
+        if kind == "look":
+            if self.pending[r] is not None:
+                raise ReplayError(f"robot {r} Looks while it has a recorded move")
+            move = self.move(table, r)
+            if move != STAY:
+                self.pending[r] = move
+            return move
+        move = self.pending[r]
+        if move is None:
+            raise ReplayError(f"robot {r} Moves with no recorded move")
+        dc, dh = OFFSETS[move]
+        self.positions[r] = (self.positions[r][0] + dc, self.positions[r][1] + dh)
+        self.pending[r] = None
+        return move
+
+    def gathered(self) -> bool:
+        return len(set(self.positions)) == 1 and all(p is None for p in self.pending)
+
+    def groups(self) -> list[dict]:
+        counts = Counter(zip(self.positions, self.frames, self.pending))
+        order = lambda x: (-x[0][0][1], x[0][0][0], x[0][1], -1 if x[0][2] is None else x[0][2])
+        return [{"vertex": list(p), "frame": FRAME_NAMES[f], "pending": None if m is None else MOVE_NAMES[m],
+                 "count": k} for (p, f, m), k in sorted(counts.items(), key=order)]
+
+
 def swarm_of_state(state) -> Swarm:
     """Label the robots of a state group by group, in the state's own coordinates."""
     positions, frames = [], []
@@ -102,8 +141,15 @@ def build_trace(*, prop, kind: str, description: str, table: RuleTable, schedule
     """
     swarm = start.copy()
     steps = []
-    epoch_of = epoch_numbers(rounds, len(start.positions))
+    epoch_of = epoch_numbers(rounds, len(start.positions)) if scheduler != "async" else []
     for k, activated in enumerate(rounds, 1):
+        if scheduler == "async":
+            kind_of_event, r = activated
+            vertex, frame = list(swarm.positions[r]), FRAME_NAMES[swarm.frames[r]]
+            move = swarm.event(table, kind_of_event, r)
+            steps.append({"step": k, "event": kind_of_event, "robot": r, "vertex": vertex, "frame": frame,
+                          "move": MOVE_NAMES[move], "configuration": swarm.groups()})
+            continue
         activated = sorted(set(activated))
         moves = swarm.step(table, activated)
         before = {r: (swarm.positions[r][0] - OFFSETS[m][0], swarm.positions[r][1] - OFFSETS[m][1])
@@ -186,6 +232,15 @@ def _connected(points) -> bool:
     return seen == points
 
 
+def _outside_polygon(first, positions) -> bool:
+    """Whether a robot is outside the bounding polygon (SPEC §7 P2) of ``first``."""
+    cs = [c for c, _ in first]
+    hs = [h for _, h in first]
+    c0, c1, h0, h1 = min(cs), max(cs), min(hs), max(hs)
+    inside = lambda c, h: c0 <= c <= c1 and h <= h1 and h >= h0 - (c - c0) and h >= h0 - (c1 - c)
+    return any(not inside(c, h) for c, h in positions)
+
+
 def _normal_multiset(swarm: Swarm):
     h0, c0 = min((h, c) for c, h in swarm.positions)
     return Counter(((c - c0, h - h0), f) for (c, h), f in zip(swarm.positions, swarm.frames))
@@ -207,12 +262,7 @@ def _check_violation(doc, table, history, activations, moves_taken):
     if prop == "P1":
         return not _connected(final.positions)
     if prop == "P2":
-        first = history[0].positions
-        cs = [c for c, _ in first]
-        hs = [h for _, h in first]
-        c0, c1, h0, h1 = min(cs), max(cs), min(hs), max(hs)
-        inside = lambda c, h: c0 <= c <= c1 and h <= h1 and h >= h0 - (c - c0) and h >= h0 - (c1 - c)
-        return any(not inside(c, h) for c, h in final.positions)
+        return _outside_polygon(history[0].positions, final.positions)
     if prop == "P3" and kind == "deadlock":
         return (len(set(final.positions)) > 1
                 and all(final.move(table, r) == STAY for r in range(len(final.positions))))
@@ -293,12 +343,14 @@ def replay(doc: dict) -> str:
             raise ReplayError("robots must be named 0..n-1 in order")
     except (KeyError, TypeError, ValueError) as exc:
         raise ReplayError(f"malformed trace: {exc!r}") from None
-    if doc.get("scheduler") not in ("ssync", "fsync"):
+    if doc.get("scheduler") not in ("ssync", "fsync", "async"):
         raise ReplayError(f"cannot replay scheduler {doc.get('scheduler')!r}")
     allowed = {"one-axis": ("identity", "mirror"), "two-axis": ("identity",),
                "direction-only": ("identity", "mirror", "flip-y", "rotate-180")}[doc["agreement"]]
     if any(FRAME_NAMES[f] not in allowed for f in frames):
         raise ReplayError("a robot has a frame its agreement level does not allow")
+    if doc["scheduler"] == "async":
+        return _replay_async(doc, table, AsyncSwarm(positions, frames))
     swarm = Swarm(positions, frames)
     if not _connected(swarm.positions):
         raise ReplayError("the initial configuration is not connected")
@@ -333,6 +385,86 @@ def replay(doc: dict) -> str:
             f"{doc['property']} ({doc['kind']}) is violated as claimed")
 
 
+def _replay_async(doc, table, swarm: AsyncSwarm) -> str:
+    if not _connected(swarm.positions):
+        raise ReplayError("the initial configuration is not connected")
+    history, events = [swarm.copy()], []
+    for k, step in enumerate(doc["steps"], 1):
+        if not _connected(swarm.positions):
+            raise ReplayError(f"step {k} starts from a disconnected configuration")
+        r, kind = step.get("robot"), step.get("event")
+        if kind not in ("look", "move") or not isinstance(r, int) or not 0 <= r < len(swarm.positions):
+            raise ReplayError(f"step {k}: an event is a look or a move by a known robot")
+        if list(swarm.positions[r]) != step["vertex"] or FRAME_NAMES[swarm.frames[r]] != step["frame"]:
+            raise ReplayError(f"step {k}: robot {r} is not at {step['vertex']} with frame {step['frame']}")
+        move = swarm.event(table, kind, r)
+        if MOVE_NAMES[move] != step["move"]:
+            raise ReplayError(f"step {k}: robot {r} {kind}s {MOVE_NAMES[move]}, not {step['move']}")
+        if swarm.groups() != step["configuration"]:
+            raise ReplayError(f"step {k}: the configuration after the step differs from the trace")
+        history.append(swarm.copy())
+        events.append((kind, r, move))
+    if not _check_async_violation(doc, table, history, events):
+        raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
+    return (f"replayed: {len(doc['steps'])} events, n = {len(swarm.positions)}; "
+            f"{doc['property']} ({doc['kind']}) is violated as claimed")
+
+
+def _check_async_violation(doc, table, history, events) -> bool:
+    """As :func:`_check_violation`, for a sequence of ASYNC events."""
+    prop, kind = doc["property"], doc["kind"]
+    final = history[-1]
+    n = len(final.positions)
+    if prop == "P1":
+        return not _connected(final.positions)
+    if prop == "P2":
+        return _outside_polygon(history[0].positions, final.positions)
+    if prop == "P3" and kind == "deadlock":
+        return (not final.gathered() and all(p is None for p in final.pending)
+                and all(final.move(table, r) == STAY for r in range(n)))
+    if prop == "P3" and kind == "livelock":
+        k = doc.get("loop_back_to")
+        if not isinstance(k, int) or not 0 <= k < len(events):
+            return False
+        same = lambda a, b: _normal_multiset(a) == _normal_multiset(b) and \
+            Counter(zip(a.frames, a.pending)) == Counter(zip(b.frames, b.pending)) and \
+            _normal_labelled(a) == _normal_labelled(b)
+        cycle = events[k:]
+        completed = {r for e, r, m in cycle if e == "move" or m == STAY}
+        return (same(history[k], final) and not any(h.gathered() for h in history[k:])
+                and any(e == "move" for e, _, _ in cycle) and completed == set(range(n)))
+    if not events:
+        return False
+    before, after = history[-2], history[-1]
+    event, r, move = events[-1]
+    if prop == "P3":
+        return before.gathered() and event == "look" and move != STAY
+    if event != "move":
+        return False
+    l0, r0, top0, low0 = _edge_facts(before.positions)
+    l1, r1, top1, low1 = _edge_facts(after.positions)
+    was = before.positions[r]
+    if prop == "P1e":
+        return any(_dist(was, before.positions[q]) <= 1 and _dist(after.positions[r], after.positions[q]) > 1
+                   for q in range(n) if q != r)
+    if prop == "L3":
+        return was[0] in (l0, r0) and not is_extreme(before.local_view(r))
+    if prop == "L4":
+        return any(e0 == e1 and top1 - low1[e1] > top0 - low0[e0] for e0, e1 in ((l0, l1), (r0, r1)))
+    if prop == "L5":
+        return r1 - l1 > r0 - l0
+    if prop == "L6":
+        return (was[0] in (l0, r0) and was[1] == low0[was[0]]
+                and move == frame_move(FRAME_NAMES[before.frames[r]], S))
+    return False
+
+
+def _normal_labelled(swarm):
+    """Positions up to translation with frames and recorded moves, as a multiset."""
+    h0, c0 = min((h, c) for c, h in swarm.positions)
+    return Counter(((c - c0, h - h0), f, p) for (c, h), f, p in zip(swarm.positions, swarm.frames, swarm.pending))
+
+
 # ---------------------------------------------------------------- text
 
 def _marks(groups) -> dict:
@@ -359,6 +491,16 @@ def trace_text(doc: dict) -> str:
                  for r in doc["initial"])]
     lines += ["  " + line for line in grid_lines({**window, **_marks(initial)}, margin=1)]
     for step in doc["steps"]:
+        if "event" in step:
+            verb = (f"looks and records {step['move']}" if step["move"] != "stay" else "looks and stays idle") \
+                if step["event"] == "look" else f"moves {step['move']} (recorded earlier)"
+            frame = "" if step["frame"] == "identity" else f" [{step['frame']}]"
+            pending = ", ".join(f"{g['count']} at ({g['vertex'][0]},{g['vertex'][1]}) {g['pending']}"
+                                for g in step["configuration"] if g["pending"])
+            lines += ["", f"Step {step['step']}: robot {step['robot']} at ({step['vertex'][0]},{step['vertex'][1]})"
+                      f"{frame} {verb}; recorded moves: {pending or 'none'}"]
+            lines += ["  " + line for line in grid_lines({**window, **_marks(step["configuration"])}, margin=1)]
+            continue
         epoch = f" [epoch {step['epoch']}]" if "epoch" in step else ""
         acts = "; ".join(
             f"{e['count']} at ({e['vertex'][0]},{e['vertex'][1]})"

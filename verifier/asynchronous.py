@@ -1,0 +1,246 @@
+"""The asynchronous scheduler (SPEC §5 ``async``) as a model for :func:`verifier.explore.explore`.
+
+Look and Move are separate atomic events. An idle robot may Look: it records
+the move its table gives for the view it sees now (``stay`` leaves it idle, so
+such a Look changes nothing and is not an edge). A robot with a recorded move
+may perform it at any later event, however the configuration has changed in
+between: its view is then stale. Moves are instantaneous; robots are never
+seen on edges. Gathered means one vertex and no recorded move.
+
+A robot's recorded move is part of the state: a group is ``(c, h, 8*frame +
+pending, count)`` with ``pending`` a direction or :data:`IDLE`, so
+:func:`verifier.configuration.canonical_state` serves unchanged. Recorded
+moves are directions, which a mirror would change too, so this model stores
+states up to translation only.
+
+Properties that speak of rounds or epochs (L2: ``H_t`` drops every epoch; P4)
+do not apply; L3, L6 are judged at the moment a robot moves, from the
+configuration it moves in, and P1e, L4, L5 on every Move.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+from .configuration import FRAME_NAMES, State, apply, canonical_state, vertices
+from .explore import SearchLimit, strongly_connected_components
+from .grid import OFFSETS, S, STAY, frame_move
+from .properties import bounds_of, distance, edge_depth_increased, width_increased
+from .rules import RuleTable, is_extreme
+from .ssync import SsyncModel, view_at
+
+__all__ = ["AsyncModel", "IDLE"]
+
+IDLE = 7
+
+
+class AsyncContext(NamedTuple):
+    state: State
+    moves: list  # per group: the recorded move, or what a Look would record
+    local: list  # per group: (local view, local move) in the current configuration
+    bounds: tuple
+
+
+def _mover(action):
+    return action[1] if action[0] == "move" else None
+
+
+def _lost_neighbour(ctx: AsyncContext, action, after) -> bool:
+    """P1e for one Move: the robot ends within distance 1 of every robot that was within 1."""
+    i = _mover(action)
+    if i is None:
+        return False
+    c, h, _, _ = ctx.state[i]
+    dc, dh = OFFSETS[ctx.moves[i]]
+    here = (c + dc, h + dh)
+    return any(distance((c, h), (c2, h2)) <= 1 and distance(here, (c2, h2)) > 1
+               for j, (c2, h2, _, k) in enumerate(ctx.state) if j != i or k > 1)
+
+
+def _edge_non_extreme_moves(ctx: AsyncContext, action, after) -> bool:
+    """L3 (Lemma 3) at a Move: the robot is on ``e_l`` or ``e_r`` and not extreme now."""
+    i = _mover(action)
+    return i is not None and ctx.state[i][0] in ctx.bounds[:2] and not is_extreme(ctx.local[i][0])
+
+
+def _lowest_edge_robot_moves_to_v1(ctx: AsyncContext, action, after) -> bool:
+    """L6 (Lemma 6) at a Move: the lowest robot of ``e_l`` or ``e_r`` moves to its own S."""
+    i = _mover(action)
+    if i is None:
+        return False
+    c, h, f2, _ = ctx.state[i]
+    l0, r0, _, lowest = ctx.bounds
+    return c in (l0, r0) and h == lowest[c] and ctx.moves[i] == frame_move(FRAME_NAMES[f2 >> 3], S)
+
+
+class AsyncModel(SsyncModel):
+    """ASYNC events of one rule table under one agreement level (see the module docstring)."""
+
+    scheduler = "async"
+    not_applicable = {"L2": "ASYNC has no rounds: H_t need not drop every epoch",
+                      "P4": "epochs are measured under SSYNC and FSYNC"}
+
+    def __init__(self, table: RuleTable, agreement: str = "one-axis", symmetry: bool = True):
+        super().__init__(table, agreement, symmetry)
+        self.mirror = False
+
+    state_checks = (
+        ("P3", "deadlock", "a non-gathered configuration in which no robot moves",
+         lambda ctx, model: () if not model.gathered(ctx.state) and not model.successors(ctx.state) else None),
+        ("P3", "gathered-moves", "a robot moves away from a gathered configuration",
+         lambda ctx, model: next((("look", i) for i, (g, m) in enumerate(zip(ctx.state, ctx.moves))
+                                  if m != STAY), None) if model.gathered(ctx.state) else None),
+    )
+    step_checks = (
+        ("P1e", "lost-neighbour", "a moving robot ends more than one hop from a robot that was its neighbour",
+         _lost_neighbour),
+        ("L3", "edge-moves", "a non-extreme robot on e_l or e_r moves", _edge_non_extreme_moves),
+        ("L4", "depth-increase", "the depth of e_l or e_r increases while the edge keeps its column",
+         lambda ctx, a, after: edge_depth_increased(ctx.bounds, bounds_of(after))),
+        ("L5", "width-increase", "the width of the configuration increases",
+         lambda ctx, a, after: width_increased(ctx.bounds, bounds_of(after))),
+        ("L6", "lowest-to-v1", "the lowest robot on e_l or e_r moves to its v1 (S)",
+         _lowest_edge_robot_moves_to_v1),
+    )
+
+    # -------------------------------------------------------------- the model
+    def gathered(self, state: State) -> bool:
+        return len(vertices(state)) == 1 and all(g[2] & 7 == IDLE for g in state)
+
+    def moves(self, state: State) -> list[int]:
+        occupied = vertices(state)
+        out = []
+        for c, h, f2, _ in state:
+            p = f2 & 7
+            out.append(self.global_move[f2 >> 3][view_at((c, h), occupied)] if p == IDLE else p)
+        return out
+
+    def local(self, state: State):
+        plain = tuple((c, h, f2 >> 3, k) for c, h, f2, k in state)
+        return super().local(plain)
+
+    def context(self, state: State) -> AsyncContext:
+        return AsyncContext(state, self.moves(state), self.local(state), bounds_of(state))
+
+    def after(self, state: State, moves, action):
+        kind, i = action
+        c, h, f2, k = state[i]
+        out = [g for j, g in enumerate(state) if j != i]
+        out.append((c, h, f2, k - 1))
+        if kind == "look":
+            out.append((c, h, (f2 & ~7) | moves[i], 1))
+        else:
+            dc, dh = OFFSETS[moves[i]]
+            out.append((c + dc, h + dh, (f2 & ~7) | IDLE, 1))
+        return out
+
+    def successors(self, state: State):
+        moves = self.moves(state)
+        result = []
+        for i, (c, h, f2, k) in enumerate(state):
+            if f2 & 7 == IDLE and moves[i] == STAY:
+                continue
+            action = ("look" if f2 & 7 == IDLE else "move", i)
+            nxt, transform = self.canonical(self.after(state, moves, action))
+            result.append(((action, transform), nxt))
+        return result
+
+    def initial_states(self, n: int, multiplicity: bool = False) -> list[State]:
+        return list(dict.fromkeys(
+            canonical_state([(c, h, 8 * f + IDLE, k) for c, h, f, k in state])[0]
+            for state in super().initial_states(n, multiplicity)))
+
+    # -------------------------------------------------------------- traces
+    def _flagged(self, swarm):
+        return [(c, h, 8 * f + (IDLE if p is None else p), 1)
+                for (c, h), f, p in zip(swarm.positions, swarm.frames, swarm.pending)]
+
+    def label_path(self, graph, path, final_action=None):
+        """Turn a path of the stored graph into events of labelled robots (for a trace)."""
+        from .trace import AsyncSwarm
+        first = graph.states[path[0][0]]
+        positions, frames = [], []
+        for c, h, f2, k in first:
+            positions += [(c, h)] * k
+            frames += [f2 >> 3] * k
+        start = AsyncSwarm(positions, frames)
+        swarm = start.copy()
+        events = []
+        actions = [label[0] for _, label in path[1:]] + ([final_action] if final_action else [])
+        for k, (kind, i) in enumerate(actions):
+            state, transform = self.canonical(self._flagged(swarm))
+            if state != graph.states[path[k][0]]:
+                raise AssertionError("trace construction left the explored graph")
+            c, h, f2, _ = state[i]
+            vertex = apply(transform, c, h)
+            pending = None if f2 & 7 == IDLE else f2 & 7
+            r = next(r for r in range(len(swarm.positions))
+                     if swarm.positions[r] == vertex and swarm.frames[r] == f2 >> 3 and swarm.pending[r] == pending)
+            swarm.event(self.table, kind, r)
+            events.append((kind, r))
+        return start, events, swarm
+
+    def witness_action(self, state: State, group: int):
+        return ("look", group)
+
+    def fair_cycle(self, members, swarm, max_nodes: int = 2_000_000):
+        """A cycle inside the component ``members`` along which every robot completes a
+        Look-Compute-Move cycle (a Move, or a Look that sees ``stay``).
+
+        As :func:`verifier.livelock.fair_cycle`, over (labelled robots with their
+        recorded moves, robots that completed a cycle since the last boundary);
+        robots whose Look would give ``stay`` complete one for free, and the
+        returned events include those Looks so that a replay sees them.
+        """
+        from .trace import AsyncSwarm
+        n = len(swarm.positions)
+        full = (1 << n) - 1
+        start_swarm = AsyncSwarm(swarm.positions, swarm.frames, swarm.pending)
+
+        def key(swarm, done):
+            h0, c0 = min((h, c) for c, h in swarm.positions)
+            return (tuple((c - c0, h - h0) for c, h in swarm.positions), tuple(swarm.pending), done)
+
+        nodes = {key(start_swarm, 0): 0}
+        swarms = [start_swarm]
+        dones = [0]
+        edges: list = []
+        head = 0
+        while head < len(swarms):
+            swarm, done = swarms[head], dones[head]
+            head += 1
+            idle_stay = [r for r in range(n) if swarm.pending[r] is None and swarm.move(self.table, r) == STAY]
+            free = [r for r in idle_stay if not done >> r & 1]
+            out = []
+            for r in range(n):
+                if swarm.pending[r] is None and r in idle_stay:
+                    continue
+                kind = "look" if swarm.pending[r] is None else "move"
+                nxt = swarm.copy()
+                nxt.event(self.table, kind, r)
+                if self.canonical(self._flagged(nxt))[0] not in members:
+                    continue
+                acc = done | sum(1 << q for q in free) | ((1 << r) if kind == "move" else 0)
+                boundary = acc == full
+                k = key(nxt, 0 if boundary else acc)
+                j = nodes.get(k)
+                if j is None:
+                    if len(swarms) >= max_nodes:
+                        raise SearchLimit(f"fairness search of a livelock candidate exceeded {max_nodes} nodes")
+                    j = nodes[k] = len(swarms)
+                    swarms.append(nxt)
+                    dones.append(0 if boundary else acc)
+                out.append((j, tuple(("look", q) for q in free) + ((kind, r),), boundary))
+            edges.append(out)
+        from .livelock import _bfs
+        succ = lambda i: (j for j, _, _ in edges[i])
+        for component in strongly_connected_components(range(len(swarms)), succ):
+            inside = set(component)
+            for u in sorted(component):
+                for v, events, boundary in edges[u]:
+                    if boundary and v in inside:
+                        back = _bfs(edges, v, u, inside)
+                        lead = _bfs(edges, 0, v, None)
+                        flat = lambda groups: [e for g in groups for e in g]
+                        return flat(lead), flat(back + [events])
+        return None
