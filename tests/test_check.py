@@ -132,7 +132,7 @@ def test_stale_traces_are_removed(tmp_path):
     assert list((reports / "traces").iterdir())
     main(["--max-robots", "3", "--report-dir", str(reports), "--quiet"])
     assert sorted(p.name for p in (reports / "traces").iterdir()) == \
-        ["witness-n3.json", "witness-n3.svg", "witness-n3.txt"]
+        ["witness-n3.animated.svg", "witness-n3.json", "witness-n3.svg", "witness-n3.txt"]
 
 
 def test_properties_subset(tmp_path, capsys):

@@ -6,6 +6,7 @@ import argparse
 import json
 import sys
 import time
+from pathlib import Path
 
 from tqdm import tqdm
 
@@ -20,6 +21,8 @@ from .properties import PROPERTY_IDS
 from .report import summary_document, terminal_text, write_reports
 from .rules import is_invariant, resolve_table, table_document
 from .trace import ReplayError, load_trace, replay, trace_text
+from .draw import animated_svg, trace_svg
+from .html_report import trace_html
 
 __all__ = ["main"]
 
@@ -204,8 +207,28 @@ def cmd_replay(args) -> int:
 
 
 def cmd_show(args) -> int:
-    print(trace_text(load_trace(args.trace)), end="")
+    doc = load_trace(args.trace)
+    written = []
+    for path, render in ((args.svg, animated_svg if args.animated else trace_svg), (args.html, trace_html)):
+        if path:
+            try:
+                Path(path).write_text(render(doc), encoding="utf-8")
+            except OSError as exc:
+                raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from None
+            written.append(path)
+    if written:
+        print("wrote " + ", ".join(written))
+    else:
+        print(trace_text(doc), end="")
     return ExitCode.HOLDS
+
+
+def _show_parser() -> _Parser:
+    p = _trace_parser("show", "Print a trace for people, or draw it.")
+    p.add_argument("--svg", metavar="OUT.svg", help="write the steps side by side as SVG")
+    p.add_argument("--animated", action="store_true", help="with --svg: one step after another, looping")
+    p.add_argument("--html", metavar="OUT.html", help="write a self-contained page for the trace")
+    return p
 
 
 def cmd_mutants(args) -> int:
@@ -315,7 +338,7 @@ SUBCOMMANDS = {
     "table": (_table_parser, cmd_table),
     "replay": (lambda: _trace_parser("replay", "Re-execute a trace with the simple simulator; "
                                      "exit 0 only if it is legal and shows its violation."), cmd_replay),
-    "show": (lambda: _trace_parser("show", "Print a trace for people."), cmd_show),
+    "show": (_show_parser, cmd_show),
     "mutants": (_mutants_parser, cmd_mutants),
     "impossibility": (_impossibility_parser, cmd_impossibility),
 }
@@ -329,7 +352,7 @@ def _top_help() -> str:
             "  enumerate   count initial configurations (verify enumerate --max-robots N)\n"
             "  table       show a rule table (verify table [--algorithm paper|FILE] [--json])\n"
             "  replay      re-execute a counterexample trace (verify replay TRACE.json)\n"
-            "  show        print a trace for people (verify show TRACE.json)\n"
+            "  show        print or draw a trace (verify show TRACE.json [--svg OUT.svg] [--html OUT.html])\n"
             "  mutants     check every single-view mutant (verify mutants --max-robots N)\n"
             "  impossibility  Theorem 1 over all 7^6 two-robot tables (verify impossibility [--json])\n\n"
             "Run 'verify --help-check' or 'verify COMMAND --help' for the options.\n\n" + EXIT_CODES_HELP)

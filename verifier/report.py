@@ -8,8 +8,9 @@ import json
 from pathlib import Path
 
 from .check import RunResult, property_rows
-from .draw import trace_svg
+from .draw import animated_svg, trace_svg
 from .epochs import bounds
+from .html_report import index_html
 from .trace import trace_text
 
 __all__ = ["summary_document", "write_reports", "terminal_text", "summary_line"]
@@ -17,6 +18,15 @@ __all__ = ["summary_document", "write_reports", "terminal_text", "summary_line"]
 
 def trace_name(prop: str, n: int) -> str:
     return f"traces/{prop}-n{n}"
+
+
+def _write_trace(trace: dict, base: Path):
+    """``base.json`` (the machine form), ``base.txt`` (for a terminal), ``base.svg`` (every
+    step side by side) and ``base.animated.svg`` (one step after another)."""
+    base.with_suffix(".json").write_text(json.dumps(trace, indent=1) + "\n", encoding="utf-8")
+    base.with_suffix(".txt").write_text(trace_text(trace), encoding="utf-8")
+    base.with_suffix(".svg").write_text(trace_svg(trace), encoding="utf-8")
+    Path(f"{base}.animated.svg").write_text(animated_svg(trace), encoding="utf-8")
 
 
 def summary_document(result: RunResult) -> dict:
@@ -44,6 +54,7 @@ def summary_document(result: RunResult) -> dict:
         "per_n": result.per_n,
         "properties": properties,
         "epochs": _epochs_section(result),
+        "summary_line": summary_line(result),
     }
 
 
@@ -68,20 +79,16 @@ def write_reports(result: RunResult, directory: str | Path) -> dict:
         if old.suffix in (".json", ".txt", ".svg", ".png"):
             old.unlink()
     for v in result.violations.values():
-        base = directory / trace_name(v.prop, v.n)
-        base.with_suffix(".json").write_text(json.dumps(v.trace, indent=1) + "\n", encoding="utf-8")
-        base.with_suffix(".txt").write_text(trace_text(v.trace), encoding="utf-8")
-        base.with_suffix(".svg").write_text(trace_svg(v.trace), encoding="utf-8")
+        _write_trace(v.trace, directory / trace_name(v.prop, v.n))
     doc = summary_document(result)
     if result.witness:
-        base = directory / doc["epochs"]["witness"]
-        base.with_suffix(".json").write_text(json.dumps(result.witness, indent=1) + "\n", encoding="utf-8")
-        base.with_suffix(".txt").write_text(trace_text(result.witness), encoding="utf-8")
-        base.with_suffix(".svg").write_text(trace_svg(result.witness), encoding="utf-8")
+        _write_trace(result.witness, directory / doc["epochs"]["witness"][:-len(".json")])
     if doc["epochs"]:
         from .plots import epoch_plots
         doc["epochs"]["plots"] = epoch_plots(result, directory)
     (directory / "summary.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    (directory / "index.html").write_text(index_html(doc, result.violations, result.witness, directory),
+                                          encoding="utf-8")
     (directory / "summary.md").write_text(markdown(result, doc), encoding="utf-8")
     return doc
 
