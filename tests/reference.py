@@ -122,13 +122,24 @@ def edge_facts(positions):
     return min(cs), max(cs), max(h for _, h in positions), lowest
 
 
+def edge_growth(before, after):
+    """L4 (an edge keeps its column and gets deeper) and L5 (the width grows) for one step."""
+    l0, r0, top0, low0 = edge_facts(before)
+    l1, r1, top1, low1 = edge_facts(after)
+    bad = set()
+    if any(e0 == e1 and top1 - low1[e1] > top0 - low0[e0] for e0, e1 in ((l0, l1), (r0, r1))):
+        bad.add("L4")
+    if r1 - l1 > r0 - l0:
+        bad.add("L5")
+    return bad
+
+
 def step_violations(table, positions, frames, subset, moves, new):
     """Which of P1e, L2, L3, L4, L5, L6 the round (positions --subset--> new) breaks."""
     bad = set()
     n = len(positions)
     gathered = len(set(positions)) == 1
     l0, r0, top0, low0 = edge_facts(positions)
-    l1, r1, top1, low1 = edge_facts(new)
     for r in subset:
         m = moves[r]
         if m != STAY and any(hop(positions[r], positions[q]) <= 1 and hop(new[r], new[q]) > 1 for q in range(n)):
@@ -141,11 +152,7 @@ def step_violations(table, positions, frames, subset, moves, new):
             bad.add("L3")
         if on_edge and positions[r][1] == low0[positions[r][0]] and table.moves[view] == 3:
             bad.add("L6")
-    if any(e0 == e1 and top1 - low1[e1] > top0 - low0[e0] for e0, e1 in ((l0, l1), (r0, r1))):
-        bad.add("L4")
-    if r1 - l1 > r0 - l0:
-        bad.add("L5")
-    return bad
+    return bad | edge_growth(positions, new)
 
 
 def inside_polygon(initial, p):
@@ -341,7 +348,6 @@ def async_move_violations(table, pos, frames, r, m, new):
     bad = set()
     n = len(pos)
     l0, r0, top0, low0 = edge_facts(pos)
-    l1, r1, top1, low1 = edge_facts(new)
     if any(q != r and hop(pos[r], pos[q]) <= 1 and hop(new[r], new[q]) > 1 for q in range(n)):
         bad.add("P1e")
     on_edge = pos[r][0] in (l0, r0)
@@ -349,11 +355,7 @@ def async_move_violations(table, pos, frames, r, m, new):
         bad.add("L3")
     if on_edge and pos[r][1] == low0[pos[r][0]] and m == frame_move(frames[r], 3):
         bad.add("L6")
-    if any(e0 == e1 and top1 - low1[e1] > top0 - low0[e0] for e0, e1 in ((l0, l1), (r0, r1))):
-        bad.add("L4")
-    if r1 - l1 > r0 - l0:
-        bad.add("L5")
-    return bad
+    return bad | edge_growth(pos, new)
 
 
 def async_leaves_polygon(table, positions, frames):

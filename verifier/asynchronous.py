@@ -23,7 +23,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from .configuration import FRAME_NAMES, State, apply, canonical_state, vertices
-from .explore import SearchLimit, strongly_connected_components
+from .explore import SearchLimit
+from .livelock import cycle_through_boundary
 from .grid import OFFSETS, S, STAY, frame_move
 from .properties import bounds_of, distance, edge_depth_increased, width_increased
 from .rules import RuleTable, is_extreme
@@ -232,15 +233,7 @@ class AsyncModel(SsyncModel):
                     dones.append(0 if boundary else acc)
                 out.append((j, tuple(("look", q) for q in free) + ((kind, r),), boundary))
             edges.append(out)
-        from .livelock import _bfs
-        succ = lambda i: (j for j, _, _ in edges[i])
-        for component in strongly_connected_components(range(len(swarms)), succ):
-            inside = set(component)
-            for u in sorted(component):
-                for v, events, boundary in edges[u]:
-                    if boundary and v in inside:
-                        back = _bfs(edges, v, u, inside)
-                        lead = _bfs(edges, 0, v, None)
-                        flat = lambda groups: [e for g in groups for e in g]
-                        return flat(lead), flat(back + [events])
-        return None
+        found = cycle_through_boundary(edges)
+        if found is None:
+            return None
+        return tuple([event for events in part for event in events] for part in found)

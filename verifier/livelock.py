@@ -28,7 +28,7 @@ from .explore import Graph, SearchLimit, strongly_connected_components
 from .grid import OFFSETS, STAY
 from .ssync import view_at
 
-__all__ = ["livelock_components", "fair_cycle"]
+__all__ = ["livelock_components", "fair_cycle", "cycle_through_boundary"]
 
 
 def livelock_components(graph: Graph, gathered=is_gathered) -> list[list[int]]:
@@ -101,14 +101,21 @@ def fair_cycle(model, members: set, positions, frames, max_nodes: int = 2_000_00
             wake = tuple(r for r in range(n) if (idle | sum(1 << m for m in movers)) >> r & 1)
             out.append((j, wake, boundary))
         edges.append(out)
+    return cycle_through_boundary(edges)
+
+
+def cycle_through_boundary(edges):
+    """In a product graph ``edges[i] = [(j, label, boundary), ...]`` explored from node 0,
+    a path to a cycle that crosses an epoch boundary: ``(lead, cycle)`` as lists of
+    labels, or ``None`` when every cycle avoids the boundaries (no fair cycle)."""
     succ = lambda i: (j for j, _, _ in edges[i])
-    for component in strongly_connected_components(range(len(keys)), succ):
+    for component in strongly_connected_components(range(len(edges)), succ):
         inside = set(component)
         for u in sorted(component):
-            for v, wake, boundary in edges[u]:
+            for v, label, boundary in edges[u]:
                 if boundary and v in inside:
                     back = _bfs(edges, v, u, inside)
-                    return _bfs(edges, 0, v, None), back + [wake]
+                    return _bfs(edges, 0, v, None), back + [label]
     return None
 
 
