@@ -145,8 +145,9 @@ def test_properties_subset(tmp_path, capsys):
     assert doc["status"] == "holds"
 
 
-def test_state_limit_is_incomplete_never_holds(tmp_path, capsys):
-    code = main(["--max-robots", "6", "--max-states", "100", "--json", "--report-dir", str(tmp_path)])
+@pytest.mark.parametrize("limit", [["--max-states", "100"], ["--max-memory", "1M"]])
+def test_limits_are_incomplete_never_holds(limit, tmp_path, capsys):
+    code = main(["--max-robots", "6", *limit, "--json", "--report-dir", str(tmp_path)])
     doc = json.loads(capsys.readouterr().out)
     assert code == 3 and doc["status"] == "incomplete"
     assert all(p["status"] != "holds" for p in doc["properties"].values())

@@ -2,7 +2,7 @@
 
 import pytest
 
-from verifier.explore import SearchLimit, explore, path_to, strongly_connected_components
+from verifier.explore import Limits, SearchLimit, explore, path_to, strongly_connected_components
 
 
 class Counter:
@@ -34,4 +34,4 @@ def test_scc_reverse_topological():
 
 def test_search_limit():
     with pytest.raises(SearchLimit):
-        explore(Counter(), [1], max_states=3)
+        explore(Counter(), [1], Limits(max_states=3))

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 
 from .asynchronous import AsyncModel
 from .epochs import Unbounded, bounds, fsync_rounds, witness_rounds, worst_epochs
-from .explore import SearchLimit, explore, path_to
+from .explore import Limits, SearchLimit, explore, path_to
 from .fsync import FsyncModel
 from .livelock import livelock_components
 from .polygon import escape_path, leaves_polygon, polygon_of, reachable_extremes
@@ -175,7 +175,7 @@ def _scan_livelock(finder: _Finder, model, graph):
         return
 
 
-def _scan_epochs(result: RunResult, finder: _Finder, model, initial, n: int) -> dict:
+def _scan_epochs(result: RunResult, finder: _Finder, model, initial, n: int, limits: Limits) -> dict:
     """P4: exact worst-case epochs of every initial configuration, a witness for the worst."""
     empty = dict(NO_EPOCHS)
     for prop in ("P1", "P3"):
@@ -197,7 +197,7 @@ def _scan_epochs(result: RunResult, finder: _Finder, model, initial, n: int) -> 
         rounds = [list(range(n))] * worst
     else:
         try:
-            graph, values, component_of, starts = worst_epochs(model, initial)
+            graph, values, component_of, starts = worst_epochs(model, initial, limits)
         except Unbounded as exc:
             result.epochs_unavailable = f"at n = {n}: {exc}"
             return empty
@@ -232,9 +232,10 @@ MODELS = {"ssync": SsyncModel, "fsync": FsyncModel, "async": AsyncModel}
 def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreement: str = "one-axis",
         multiplicity: bool = False,
         properties=PROPERTY_IDS, symmetry: bool = True, stop_at_first: bool = False,
-        max_states: int | None = None, progress=None) -> RunResult:
+        max_states: int | None = None, max_memory: int | None = None, progress=None) -> RunResult:
     """Check ``table`` for every n up to ``max_robots`` under ``scheduler`` (SPEC §5)."""
     model = MODELS[scheduler](table, agreement, symmetry)
+    limits = Limits(max_states, max_memory)
     result = RunResult(table, model.scheduler, agreement, multiplicity, max_robots, tuple(properties),
                        mirror_reduced=model.mirror, frames_explicit=model.frames_explicit,
                        not_applicable=dict(model.not_applicable))
@@ -242,7 +243,7 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
         for n in range(1, max_robots + 1):
             started = time.perf_counter()
             initial = model.initial_states(n, multiplicity)
-            graph = explore(model, initial, max_states=max_states,
+            graph = explore(model, initial, limits,
                             progress=None if progress is None else lambda k: progress(n, k))
             finder = _Finder(result, model, n)
             _scan_states(finder, model, graph)
@@ -251,7 +252,7 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
             if "P3" in finder.wanted:
                 _scan_livelock(finder, model, graph)
             measured = "P4" in result.checked and "P4" not in result.not_applicable
-            epochs = _scan_epochs(result, finder, model, initial, n) if measured else NO_EPOCHS
+            epochs = _scan_epochs(result, finder, model, initial, n, limits) if measured else NO_EPOCHS
             for prop, found in finder.found.items():
                 result.violations[prop] = min(found, key=lambda v: len(v.trace["steps"]))
             result.per_n.append({"n": n, "initial_configurations": len(graph.initial),
@@ -261,6 +262,8 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
                 break
     except SearchLimit as exc:
         result.incomplete = f"limit reached at n = {n}: {exc}"
+    except MemoryError:
+        result.incomplete = f"out of memory at n = {n}"
     except KeyboardInterrupt:
         result.incomplete = f"interrupted at n = {n}"
     return result

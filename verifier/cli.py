@@ -132,6 +132,29 @@ def cmd_table(args) -> int:
 
 # ---------------------------------------------------------------- verify --max-robots N
 
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} is not positive")
+    return value
+
+
+def _memory(text: str) -> int:
+    units = {"K": 2**10, "M": 2**20, "G": 2**30}
+    scale = units.get(text[-1:].upper(), 1)
+    digits = text[:-1] if scale > 1 else text
+    try:
+        value = float(digits)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a size such as 16G or 500M") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not positive")
+    return int(value * scale)
+
+
 def _property_list(text: str) -> tuple[str, ...]:
     wanted = tuple(p.strip() for p in text.split(",") if p.strip())
     unknown = [p for p in wanted if p not in PROPERTY_IDS]
@@ -160,7 +183,8 @@ def cmd_check(args) -> int:
     with bar:
         result = run(table, max_robots=args.max_robots, scheduler=args.scheduler, agreement=args.agreement,
                      multiplicity=args.multiplicity, properties=args.properties,
-                     symmetry=not args.no_symmetry, max_states=args.max_states, progress=update)
+                     symmetry=not args.no_symmetry, max_states=args.max_states,
+                     max_memory=args.max_memory, progress=update)
     doc = write_reports(result, args.report_dir)
     if args.json:
         print(json.dumps(doc, indent=2))
@@ -189,8 +213,10 @@ def _check_parser() -> _Parser:
     p.add_argument("--quiet", action="store_true", help="print only the summary line")
     p.add_argument("--no-symmetry", action="store_true",
                    help="do not reduce states by mirror symmetry (verdicts must not change)")
-    p.add_argument("--max-states", type=int, default=None, metavar="K",
+    p.add_argument("--max-states", type=_positive, default=None, metavar="K",
                    help="stop as incomplete (exit 3) past K distinct states for one n")
+    p.add_argument("--max-memory", type=_memory, default=None, metavar="SIZE",
+                   help="stop as incomplete (exit 3) when the process holds more than SIZE (e.g. 16G, 500M)")
     return p
 
 

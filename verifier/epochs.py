@@ -51,7 +51,7 @@ from __future__ import annotations
 from itertools import product
 
 from .configuration import apply, canonical_state, is_gathered
-from .explore import Graph, explore, strongly_connected_components
+from .explore import Graph, Limits, explore, strongly_connected_components
 from .grid import OFFSETS, STAY
 
 __all__ = ["EpochModel", "Unbounded", "epoch_values", "worst_epochs", "witness_rounds", "fsync_rounds",
@@ -157,12 +157,12 @@ def epoch_values(graph: Graph) -> tuple[list[int], list[int]]:
     return value, component_of
 
 
-def worst_epochs(model, states) -> tuple[Graph, list[int], list[int], dict]:
+def worst_epochs(model, states, limits: Limits = Limits()) -> tuple[Graph, list[int], list[int], dict]:
     """The epoch graph from the given configuration states, its values and components
     (:func:`epoch_values`), and each configuration state's epoch-start state."""
     em = EpochModel(model)
     starts = {s: em.start(s) for s in states}
-    graph = explore(em, list(dict.fromkeys(starts.values())))
+    graph = explore(em, list(dict.fromkeys(starts.values())), limits)
     values, component_of = epoch_values(graph)
     return graph, values, component_of, starts
 

@@ -12,11 +12,12 @@ the graph algorithms the properties need.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from typing import Callable, Hashable, Iterable, Protocol, Sequence
 
 __all__ = ["Model", "Graph", "explore", "path_to", "strongly_connected_components",
-           "SearchLimit"]
+           "SearchLimit", "Limits", "resident_memory"]
 
 
 class Model(Protocol):
@@ -28,7 +29,31 @@ class Model(Protocol):
 
 
 class SearchLimit(Exception):
-    """The search reached ``max_states``: the result is incomplete, never "holds"."""
+    """The search reached a limit: the result is incomplete, never "holds"."""
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Where a search stops as incomplete: distinct states stored, resident memory in bytes."""
+
+    max_states: int | None = None
+    max_memory: int | None = None
+
+    def check(self, states: int):
+        if self.max_states is not None and states > self.max_states:
+            raise SearchLimit(f"more than {self.max_states} states")
+        if self.max_memory is not None and resident_memory() > self.max_memory:
+            raise SearchLimit(f"resident memory above {self.max_memory // 2**20} MiB")
+
+
+def resident_memory() -> int:
+    """This process's resident set size in bytes (Linux /proc; elsewhere the peak so far)."""
+    try:
+        with open("/proc/self/statm") as fh:
+            return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError):
+        import resource
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
 @dataclass
@@ -63,14 +88,16 @@ class Graph:
         return i
 
 
-def explore(model: Model, initial_states: Iterable[Hashable], max_states: int | None = None,
+def explore(model: Model, initial_states: Iterable[Hashable], limits: Limits = Limits(),
             progress: Callable[[int], None] | None = None) -> Graph:
     """Breadth-first search over everything reachable from ``initial_states``.
 
     Raises
     ------
     SearchLimit
-        When more than ``max_states`` distinct states would be stored.
+        When more than ``limits.max_states`` distinct states would be stored, or
+        the process holds more than ``limits.max_memory`` bytes (checked every
+        1024 expansions).
     """
     graph = Graph()
     for state in initial_states:
@@ -88,13 +115,15 @@ def explore(model: Model, initial_states: Iterable[Hashable], max_states: int | 
         for label, nxt in model.successors(state):
             j = graph.index.get(nxt)
             if j is None:
-                if max_states is not None and len(graph.states) >= max_states:
-                    raise SearchLimit(f"more than {max_states} states")
+                if limits.max_states is not None and len(graph.states) >= limits.max_states:
+                    limits.check(len(graph.states) + 1)
                 j = graph._add(nxt, (i, label), graph.depth[i] + 1)
             out.append((j, label))
         graph.edges[i] = out
-        if progress is not None and not i & 0x3FF:
-            progress(len(graph.states))
+        if not i & 0x3FF:
+            limits.check(len(graph.states))
+            if progress is not None:
+                progress(len(graph.states))
     return graph
 
 
