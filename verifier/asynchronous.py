@@ -29,6 +29,7 @@ from .grid import OFFSETS, S, STAY, frame_move
 from .properties import bounds_of, distance, edge_depth_increased, width_increased
 from .rules import RuleTable, is_extreme
 from .ssync import SsyncModel, view_at
+from .trace import AsyncSwarm
 
 __all__ = ["AsyncModel", "IDLE"]
 
@@ -158,7 +159,6 @@ class AsyncModel(SsyncModel):
 
     def label_path(self, graph, path, final_action=None):
         """Turn a path of the stored graph into events of labelled robots (for a trace)."""
-        from .trace import AsyncSwarm
         first = graph.states[path[0][0]]
         positions, frames = [], []
         for c, h, f2, k in first:
@@ -193,7 +193,6 @@ class AsyncModel(SsyncModel):
         robots whose Look would give ``stay`` complete one for free, and the
         returned events include those Looks so that a replay sees them.
         """
-        from .trace import AsyncSwarm
         n = len(swarm.positions)
         full = (1 << n) - 1
         start_swarm = AsyncSwarm(swarm.positions, swarm.frames, swarm.pending)

@@ -18,7 +18,7 @@ from .impossibility import impossibility
 from .mutants import single_view_mutants
 from .picture import LEGEND, view_picture
 from .properties import PROPERTY_IDS
-from .report import summary_document, terminal_text, write_reports
+from .report import terminal_text, write_reports
 from .rules import is_invariant, resolve_table, table_document
 from .trace import ReplayError, load_trace, replay, trace_text
 from .draw import animated_svg, trace_svg

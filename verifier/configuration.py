@@ -18,8 +18,7 @@ from __future__ import annotations
 from typing import Iterable
 
 __all__ = ["FRAME_NAMES", "FRAME_INDEX", "Group", "State", "Transform", "IDENTITY",
-           "canonical_state", "apply", "compose", "vertices", "robot_count", "is_gathered",
-           "from_counts", "merge"]
+           "canonical_state", "apply", "compose", "vertices", "is_gathered", "merge"]
 
 FRAME_NAMES = ("identity", "mirror", "flip-y", "rotate-180")
 FRAME_INDEX = {name: i for i, name in enumerate(FRAME_NAMES)}
@@ -84,16 +83,6 @@ def vertices(state: State) -> set[tuple[int, int]]:
     return {(c, h) for c, h, _, _ in state}
 
 
-def robot_count(state: State) -> int:
-    return sum(g[3] for g in state)
-
-
 def is_gathered(state: State) -> bool:
     """Gathered (SPEC §6): every robot on one vertex."""
     return len(vertices(state)) == 1
-
-
-def from_counts(cells, counts, frames=None) -> list[Group]:
-    """Groups for robots on the sequence ``cells`` with ``counts`` (frames default to identity)."""
-    frames = [0] * len(cells) if frames is None else frames
-    return [(c, h, f, k) for (c, h), k, f in zip(cells, counts, frames)]

@@ -53,6 +53,8 @@ from itertools import product
 from .configuration import apply, canonical_state, is_gathered
 from .explore import Graph, Limits, explore, strongly_connected_components
 from .grid import OFFSETS, STAY
+from .ssync import view_at
+from .trace import Swarm
 
 __all__ = ["EpochModel", "Unbounded", "epoch_values", "worst_epochs", "witness_rounds", "fsync_rounds",
            "bounds"]
@@ -80,9 +82,6 @@ class EpochModel:
         """The epoch state of a configuration state at the start of an epoch (A empty)."""
         return canonical_state([(c, h, 2 * f, k) for c, h, f, k in state], self.model.mirror)[0]
 
-    def configuration(self, estate):
-        return tuple((c, h, f >> 1, k) for c, h, f, k in estate)
-
     def expand(self, estate) -> bool:
         return not is_gathered(estate)
 
@@ -98,7 +97,6 @@ class EpochModel:
         per (vertex, frame) with a move, how many robots move."""
         cells = self._cells(estate)
         occupied = {(c, h) for c, h, _ in cells}
-        from .ssync import view_at
         moves = {key: self.model.global_move[key[2]][view_at(key[:2], occupied)] for key in cells}
         movers = [key for key in cells if moves[key] != STAY]
         for counts in product(*(range(sum(cells[key]) + 1) for key in movers)):
@@ -195,7 +193,6 @@ def witness_rounds(model, graph: Graph, values, component_of, start_index: int):
     state, the activated robots of each round, and the rounds after which an
     epoch ends.
     """
-    from .trace import Swarm
     estate = graph.states[start_index]
     positions, frames = [], []
     for c, h, f2, k in estate:

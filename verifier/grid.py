@@ -17,8 +17,8 @@ from typing import Iterable, Mapping, NamedTuple
 __all__ = [
     "DIRECTIONS", "N", "NE", "SE", "S", "SW", "NW", "STAY", "MOVE_NAMES", "OFFSETS",
     "neighbour", "view_of", "view_key", "parse_view_key",
-    "FRAMES", "AGREEMENT_FRAMES", "frame_direction", "frame_view", "frame_move",
-    "normalise", "mirror_cells", "canonical", "canonical_up_to_mirror",
+    "FRAMES", "AGREEMENT_FRAMES", "frame_view", "frame_move",
+    "normalise", "mirror_cells", "canonical_up_to_mirror",
     "pack", "unpack", "bit_of", "mirror_packed", "is_connected",
     "layers", "top_layer", "vertical_lines", "left_edge", "right_edge", "width",
     "depth", "BoundingPolygon", "bounding_polygon",
@@ -83,11 +83,6 @@ AGREEMENT_FRAMES = {
     "two-axis": ("identity",),
     "direction-only": ("identity", "mirror", "flip-y", "rotate-180"),
 }
-
-
-def frame_direction(frame: str, direction: int) -> int:
-    """The direction ``direction`` as seen in ``frame`` (and back: frames are involutions)."""
-    return FRAMES[frame][direction]
 
 
 def frame_view(frame: str, view: int) -> int:
@@ -169,11 +164,6 @@ def bit_of(cell: Cell) -> int:
     """The bit index of a vertex of a normal form in the packed encoding."""
     c, h = cell
     return h * _STRIDE + (c + _OFFSET) // 2
-
-
-def canonical(cells: Iterable[Cell]) -> int:
-    """Canonical form up to translation (alias of :func:`pack`)."""
-    return pack(cells)
 
 
 def mirror_packed(mask: int) -> int:

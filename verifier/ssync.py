@@ -31,6 +31,7 @@ from .properties import (bounds_of, deadlocked, edge_depth_increased, edge_non_e
                          gathered_moves, lost_neighbour, lowest_edge_robot_moves_to_v1, neighbourhoods,
                          top_layer_not_descending, width_increased)
 from .rules import RuleTable, is_invariant
+from .trace import pick_robots, swarm_of_state
 
 __all__ = ["SsyncModel", "view_at"]
 
@@ -178,7 +179,6 @@ class SsyncModel:
         Returns the labelled robots of the first state, the activated robots of
         each round, and the robots after the last round.
         """
-        from .trace import pick_robots, swarm_of_state
         start = swarm_of_state(graph.states[path[0][0]])
         swarm = start.copy()
         rounds = []
@@ -202,7 +202,7 @@ class SsyncModel:
     def fair_cycle(self, members, swarm):
         """A fair cycle inside a component of the state graph (:func:`verifier.livelock.fair_cycle`),
         searched from the labelled robots ``swarm``."""
-        from .livelock import fair_cycle
+        from .livelock import fair_cycle  # livelock imports this module
         return fair_cycle(self, members, swarm.positions, swarm.frames)
 
     # -------------------------------------------------------------- initial states
