@@ -40,11 +40,11 @@ def merge(groups: Iterable[Group]) -> dict[tuple[int, int, int], int]:
 
 
 def _normal(merged: dict[tuple[int, int, int], int], sign: int) -> tuple[State, int, int]:
-    keys = [(h, sign * c, f) for (c, h, f) in merged]
-    h0, c0, _ = min(keys)
-    state = tuple(sorted(((sign * c - c0, h - h0, f, k) for (c, h, f), k in merged.items()),
-                         key=lambda g: (g[1], g[0], g[2])))
-    return state, c0, h0
+    # Sorting (h, sign*c, frame, count) rows natively is the (h, c, frame) order, and
+    # its first row is the anchor.
+    rows = sorted([(h, sign * c, f, k) for (c, h, f), k in merged.items()])
+    h0, c0 = rows[0][0], rows[0][1]
+    return tuple([(sc - c0, h - h0, f, k) for h, sc, f, k in rows]), c0, h0
 
 
 def canonical_state(groups: Iterable[Group], mirror: bool = False) -> tuple[State, Transform]:

@@ -97,22 +97,24 @@ class EpochModel:
         per (vertex, frame) with a move, how many robots move."""
         cells = self._cells(estate)
         occupied = {(c, h) for c, h, _ in cells}
-        moves = {key: self.model.global_move[key[2]][view_at(key[:2], occupied)] for key in cells}
-        movers = [key for key in cells if moves[key] != STAY]
-        for counts in product(*(range(sum(cells[key]) + 1) for key in movers)):
-            groups = []
-            chosen = dict(zip(movers, counts))
-            for key, (fresh, done) in cells.items():
-                c, h, f = key
-                x = chosen.get(key, 0)
-                if moves[key] == STAY:
-                    groups.append((c, h, 2 * f + 1, fresh + done))
-                    continue
-                j = min(x, fresh)
-                dc, dh = OFFSETS[moves[key]]
-                groups += [(c + dc, h + dh, 2 * f + 1, x), (c, h, 2 * f, fresh - j), (c, h, 2 * f + 1, done - (x - j))]
-            full = all(f2 & 1 for c, h, f2, k in groups if k)
-            yield tuple((key, x) for key, x in zip(movers, counts) if x), groups, full
+        static, options = [], []
+        for (c, h, f), (fresh, done) in cells.items():
+            move = self.model.global_move[f][view_at((c, h), occupied)]
+            if move == STAY:
+                static.append((c, h, 2 * f + 1, fresh + done))  # activated for free
+                continue
+            dc, dh = OFFSETS[move]
+            opts = []
+            for x in range(fresh + done + 1):
+                j = min(x, fresh)  # the not-yet-activated robots move first
+                after = ((c + dc, h + dh, 2 * f + 1, x), (c, h, 2 * f, fresh - j), (c, h, 2 * f + 1, done - (x - j)))
+                opts.append((x, [g for g in after if g[3]], fresh == j))
+            options.append(((c, h, f), opts))
+        keys = [key for key, _ in options]
+        for combo in product(*(opts for _, opts in options)):
+            groups = static + [g for _, gs, _ in combo for g in gs]
+            choice = tuple((key, x) for key, (x, _, _) in zip(keys, combo) if x)
+            yield choice, groups, all(done for _, _, done in combo)
 
     def successors(self, estate):
         out = []

@@ -125,7 +125,9 @@ class SsyncModel:
         return is_gathered(state)
 
     def context(self, state: State) -> Context:
-        return Context(state, self.moves(state), self.local(state), neighbourhoods(state), bounds_of(state))
+        views = self.views(state)
+        moves = [self.global_move[g[2]][v] for g, v in zip(state, views)]
+        return Context(state, moves, self._local(state, views), neighbourhoods(state), bounds_of(state))
 
     def views(self, state: State) -> list[int]:
         occupied = vertices(state)
@@ -137,8 +139,11 @@ class SsyncModel:
 
     def local(self, state: State) -> list[tuple[int, int]]:
         """``(local view, local move)`` of each group, in the robots' own frames."""
+        return self._local(state, self.views(state))
+
+    def _local(self, state: State, views) -> list[tuple[int, int]]:
         out = []
-        for g, v in zip(state, self.views(state)):
+        for g, v in zip(state, views):
             name = FRAME_NAMES[g[2]]
             view = frame_view(name, v)
             out.append((view, self.table.moves[view]))
