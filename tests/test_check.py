@@ -42,7 +42,7 @@ def test_cli_paper_json_document(tmp_path, capsys):
         ("paper", "ssync", "one-axis", False, 5)
     assert [r["n"] for r in doc["per_n"]] == [1, 2, 3, 4, 5]
     assert [r["initial_configurations"] for r in doc["per_n"]] == [1, 2, 7, 24, 99]
-    assert doc["per_n"][0] == {"n": 1, "initial_configurations": 1, "states": 1, "transitions": 0,
+    assert doc["per_n"][0] == {"n": 1, "initial_configurations": 1, "batches": 1, "states": 1, "transitions": 0,
                                "worst_epochs": 0, "worst_epochs_configuration": [[0, 0, 1]],
                                "fsync_worst_rounds": 0, "epoch_states": 1,
                                "seconds": doc["per_n"][0]["seconds"]}
@@ -198,3 +198,51 @@ def test_mutants_command(capsys):
     assert doc["killed"] >= 50
     for m in doc["mutants"]:
         assert (m["status"] == "killed") == bool(m["properties"])
+
+
+def _without_timings(path):
+    return re.sub(r'("seconds": )[0-9.]+', r"\1T", path.read_text())
+
+
+def test_jobs_do_not_change_results(tmp_path):
+    table = write_table(tmp_path, {"name": "b", "rules": {**paper_rules(), "001110": "stay"}})
+    for jobs in ("1", "2"):
+        main(["--max-robots", "5", "--algorithm", table, "--batch-size", "20", "--jobs", jobs,
+              "--report-dir", str(tmp_path / jobs), "--quiet"])
+    assert _without_timings(tmp_path / "1" / "summary.json") == _without_timings(tmp_path / "2" / "summary.json")
+    for name in sorted(p.name for p in (tmp_path / "1" / "traces").iterdir()):
+        assert (tmp_path / "1" / "traces" / name).read_bytes() == (tmp_path / "2" / "traces" / name).read_bytes()
+    doc = json.loads((tmp_path / "1" / "summary.json").read_text())
+    assert doc["per_n"][-1]["batches"] == 5 and doc["properties"]["L2"]["status"] == "violated"
+
+
+def test_batching_keeps_verdicts():
+    table = load_table(DATA / "unfair-cycle.json")
+    for t in (PAPER, table):
+        a = run(t, max_robots=5)
+        b = run(t, max_robots=5, batch_size=7, jobs=2)
+        assert {k: (v.n, len(v.trace["steps"])) for k, v in a.violations.items()} == \
+            {k: (v.n, len(v.trace["steps"])) for k, v in b.violations.items()}
+        assert [r["worst_epochs"] for r in a.per_n] == [r["worst_epochs"] for r in b.per_n]
+
+
+def test_a_killed_run_resumes_from_its_checkpoint(tmp_path):
+    import subprocess
+    import sys
+    import time
+    ckpt, full, resumed = tmp_path / "ckpt", tmp_path / "full", tmp_path / "resumed"
+    args = [sys.executable, "-m", "verifier", "--max-robots", "7", "--batch-size", "100", "--jobs", "1"]
+    subprocess.run(args + ["--report-dir", str(full), "--quiet"], check=True, capture_output=True)
+    proc = subprocess.Popen(args + ["--report-dir", str(resumed), "--checkpoint", str(ckpt), "--quiet"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline and len(list(ckpt.glob("*-n7-b*.pickle"))) < 3:
+        time.sleep(0.05)
+    proc.kill()
+    proc.wait()
+    saved = len(list(ckpt.glob("*-n7-b*.pickle")))
+    assert 3 <= saved < 19, "kill the run while n = 7 is half done"
+    done = subprocess.run(args + ["--report-dir", str(resumed), "--checkpoint", str(ckpt), "--quiet"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert _without_timings(full / "summary.json") == _without_timings(resumed / "summary.json")

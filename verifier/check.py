@@ -11,9 +11,15 @@ guaranteed shortest.
 
 from __future__ import annotations
 
+import hashlib
+import multiprocessing
+import os
+import pickle
 import time
 from collections import Counter
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from .asynchronous import AsyncModel
 from .epochs import Unbounded, bounds, fsync_rounds, witness_rounds, worst_epochs
@@ -78,9 +84,9 @@ class RunResult:
 class _Finder:
     """Collects, per property, the first (shortest) violation at the current n."""
 
-    def __init__(self, result: RunResult, model, n: int):
-        self.result, self.model, self.n = result, model, n
-        self.wanted = {p for p in result.checked if p not in result.violations and p not in result.not_applicable}
+    def __init__(self, wanted: frozenset, model, n: int):
+        self.model, self.n = model, n
+        self.wanted = set(wanted)
         self.found: dict[str, list] = {}
 
     def want(self, prop: str) -> bool:
@@ -175,20 +181,18 @@ def _scan_livelock(finder: _Finder, model, graph):
         return
 
 
-def _scan_epochs(result: RunResult, finder: _Finder, model, initial, n: int, limits: Limits) -> dict:
-    """P4: exact worst-case epochs of every initial configuration, a witness for the worst."""
-    empty = dict(NO_EPOCHS)
+def _batch_epochs(finder: _Finder, model, initial, n: int, limits: Limits) -> dict:
+    """P4 for one batch: exact worst-case epochs of its initial configurations and a witness
+    for the first one attaining the worst; ``{"unavailable": reason}`` when some schedule
+    never gathers."""
     for prop in ("P1", "P3"):
-        v = result.violations.get(prop) or next(iter(finder.found.get(prop, [])), None)
-        if v is not None and not result.epochs_unavailable:
-            result.epochs_unavailable = f"{prop} fails at n = {v.n}: some schedules never gather"
-    if result.epochs_unavailable:
-        return empty
+        v = next(iter(finder.found.get(prop, [])), None)
+        if v is not None:
+            return {"unavailable": f"{prop} fails at n = {v.n}: some schedules never gather"}
     fsync = [fsync_rounds(model, s) for s in initial]
-    if model.scheduler == "fsync" and None in fsync:
-        result.epochs_unavailable = f"at n = {n}: a run never gathers"
-        return empty
     if model.scheduler == "fsync":
+        if None in fsync:
+            return {"unavailable": f"at n = {n}: a run never gathers"}
         # An epoch is a round, and the schedule is unique.
         per_state, epoch_states = fsync, None
         worst = max(per_state)
@@ -199,14 +203,12 @@ def _scan_epochs(result: RunResult, finder: _Finder, model, initial, n: int, lim
         try:
             graph, values, component_of, starts = worst_epochs(model, initial, limits)
         except Unbounded as exc:
-            result.epochs_unavailable = f"at n = {n}: {exc}"
-            return empty
+            return {"unavailable": f"at n = {n}: {exc}"}
         per_state = [values[graph.index[starts[s]]] for s in initial]
         epoch_states = len(graph.states)
         worst = max(per_state)
         arg = initial[per_state.index(worst)]
         start, rounds, _ = witness_rounds(model, graph, values, component_of, graph.index[starts[arg]])
-    result.epochs_distribution = dict(sorted(Counter(per_state).items()))
     over = worst > bounds(n)["paper"]
     doc = build_trace(prop=_BY_ID["P4"], kind="bound" if over else "worst-case",
                       description=f"a schedule attaining the worst case: gathered in epoch {worst}"
@@ -217,25 +219,153 @@ def _scan_epochs(result: RunResult, finder: _Finder, model, initial, n: int, lim
         replay(doc)
     except ReplayError as exc:
         raise InternalError(f"the worst-case witness did not replay: {exc}") from None
-    result.witness = doc
-    if over and finder.want("P4"):
-        finder.found.setdefault("P4", []).append(Violation("P4", n, "bound", doc["description"], doc))
-    return {"worst_epochs": worst,
-            "worst_epochs_configuration": [[c, h, k] for c, h, _, k in arg],
-            "fsync_worst_rounds": None if None in fsync else max(fsync),
+    return {"worst": worst, "configuration": [[c, h, k] for c, h, _, k in arg], "witness": doc,
+            "distribution": Counter(per_state), "fsync": None if None in fsync else max(fsync),
             "epoch_states": epoch_states}
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Everything a batch needs to rebuild the model in another process."""
+
+    table: RuleTable
+    scheduler: str
+    agreement: str
+    symmetry: bool
+    measure_epochs: bool
+    limits: Limits
+
+    def model(self):
+        return MODELS[self.scheduler](self.table, self.agreement, self.symmetry)
+
+
+@dataclass
+class BatchResult:
+    initial: int
+    states: int
+    transitions: int
+    found: dict
+    epochs: dict | None
+
+
+def check_batch(spec: RunSpec, n: int, initial: list, wanted: frozenset, epochs_blocked: bool) -> BatchResult:
+    """Explore from one batch of initial configurations and check every wanted property."""
+    model = spec.model()
+    graph = explore(model, initial, spec.limits)
+    finder = _Finder(wanted, model, n)
+    _scan_states(finder, model, graph)
+    if finder.want("P2"):
+        _scan_polygon(finder, model, graph)
+    if "P3" in finder.wanted:
+        _scan_livelock(finder, model, graph)
+    sizes = (len(graph.states), graph.transitions)
+    epochs = None
+    if spec.measure_epochs and not epochs_blocked:
+        del graph  # the epoch graph is the larger one; let the state graph go first
+        epochs = _batch_epochs(finder, model, initial, n, spec.limits)
+    return BatchResult(len(initial), *sizes, finder.found, epochs)
 
 
 MODELS = {"ssync": SsyncModel, "fsync": FsyncModel, "async": AsyncModel}
 
 
+#: Initial configurations per batch. Batches are explored independently (states reachable
+#: from two batches are explored twice) so that they can run in parallel and be
+#: checkpointed; the batching never depends on ``jobs``, so results do not either.
+BATCH_SIZE = 20000
+
+
+class Checkpoint:
+    """Finished batches of one run, saved as they complete, keyed by everything that
+    determines their result."""
+
+    def __init__(self, directory, spec: RunSpec, multiplicity: bool, properties, batch_size: int):
+        self.directory = Path(directory)
+        self.directory.mkdir(parents=True, exist_ok=True)
+        text = repr((spec, multiplicity, tuple(properties), batch_size))
+        self.key = hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def _path(self, n: int, i: int) -> Path:
+        return self.directory / f"{self.key}-n{n}-b{i}.pickle"
+
+    def load(self, n: int, i: int):
+        try:
+            with open(self._path(n, i), "rb") as fh:
+                return pickle.load(fh)
+        except (OSError, EOFError, pickle.UnpicklingError):
+            return None
+
+    def save(self, n: int, i: int, batch: BatchResult):
+        tmp = self._path(n, i).with_suffix(".tmp")
+        with open(tmp, "wb") as fh:
+            pickle.dump(batch, fh)
+        os.replace(tmp, self._path(n, i))
+
+
+def _run_batches(spec, n, batches, wanted, blocked, jobs, checkpoint, progress):
+    results = [checkpoint.load(n, i) if checkpoint else None for i in range(len(batches))]
+    todo = [i for i, r in enumerate(results) if r is None]
+
+    def done(i, batch):
+        results[i] = batch
+        if checkpoint:
+            checkpoint.save(n, i, batch)
+        if progress:
+            progress(n, sum(r is not None for r in results), len(batches))
+
+    if jobs <= 1 or len(todo) <= 1:
+        for i in todo:
+            done(i, check_batch(spec, n, batches[i], wanted, blocked))
+        return results
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork")) as pool:
+        futures = {pool.submit(check_batch, spec, n, batches[i], wanted, blocked): i for i in todo}
+        try:
+            for future in as_completed(futures):
+                done(futures[future], future.result())
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+    return results
+
+
+def _merge_epochs(result: RunResult, n: int, batches: list[BatchResult], found: dict) -> dict:
+    reasons = [b.epochs["unavailable"] for b in batches if b.epochs and "unavailable" in b.epochs]
+    reasons += [f"{p} fails at n = {n}: some schedules never gather" for p in ("P1", "P3") if p in found]
+    if reasons:
+        result.epochs_unavailable = result.epochs_unavailable or reasons[0]
+    measured = [b.epochs for b in batches if b.epochs]
+    if reasons or not measured or len(measured) < len(batches):
+        return dict(NO_EPOCHS)
+    worst = max(e["worst"] for e in measured)
+    first = next(e for e in measured if e["worst"] == worst)
+    distribution = sum((e["distribution"] for e in measured), Counter())
+    result.epochs_distribution = dict(sorted(distribution.items()))
+    result.witness = first["witness"]
+    if first["witness"]["kind"] == "bound":
+        found.setdefault("P4", []).append(Violation("P4", n, "bound", first["witness"]["description"],
+                                                    first["witness"]))
+    fsync = [e["fsync"] for e in measured]
+    states = [e["epoch_states"] for e in measured]
+    return {"worst_epochs": worst, "worst_epochs_configuration": first["configuration"],
+            "fsync_worst_rounds": None if None in fsync else max(fsync),
+            "epoch_states": None if None in states else sum(states)}
+
+
 def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreement: str = "one-axis",
-        multiplicity: bool = False,
-        properties=PROPERTY_IDS, symmetry: bool = True, stop_at_first: bool = False,
-        max_states: int | None = None, max_memory: int | None = None, progress=None) -> RunResult:
-    """Check ``table`` for every n up to ``max_robots`` under ``scheduler`` (SPEC §5)."""
+        multiplicity: bool = False, properties=PROPERTY_IDS, symmetry: bool = True,
+        stop_at_first: bool = False, max_states: int | None = None, max_memory: int | None = None,
+        jobs: int = 1, batch_size: int = BATCH_SIZE, checkpoint=None, progress=None) -> RunResult:
+    """Check ``table`` for every n up to ``max_robots`` under ``scheduler`` (SPEC §5).
+
+    ``jobs`` processes check batches of ``batch_size`` initial configurations;
+    with ``checkpoint`` (a directory) finished batches are saved and a rerun of
+    the same command resumes from them. ``progress(n, batches done, batches)``
+    is called as batches finish.
+    """
     model = MODELS[scheduler](table, agreement, symmetry)
-    limits = Limits(max_states, max_memory)
+    spec = RunSpec(table, scheduler, agreement, symmetry,
+                   "P4" in properties and "P4" not in model.not_applicable, Limits(max_states, max_memory))
+    store = Checkpoint(checkpoint, spec, multiplicity, properties, batch_size) if checkpoint else None
     result = RunResult(table, model.scheduler, agreement, multiplicity, max_robots, tuple(properties),
                        mirror_reduced=model.mirror, frames_explicit=model.frames_explicit,
                        not_applicable=dict(model.not_applicable))
@@ -243,20 +373,25 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
         for n in range(1, max_robots + 1):
             started = time.perf_counter()
             initial = model.initial_states(n, multiplicity)
-            graph = explore(model, initial, limits,
-                            progress=None if progress is None else lambda k: progress(n, k))
-            finder = _Finder(result, model, n)
-            _scan_states(finder, model, graph)
-            if finder.want("P2"):
-                _scan_polygon(finder, model, graph)
-            if "P3" in finder.wanted:
-                _scan_livelock(finder, model, graph)
-            measured = "P4" in result.checked and "P4" not in result.not_applicable
-            epochs = _scan_epochs(result, finder, model, initial, n, limits) if measured else NO_EPOCHS
-            for prop, found in finder.found.items():
-                result.violations[prop] = min(found, key=lambda v: len(v.trace["steps"]))
-            result.per_n.append({"n": n, "initial_configurations": len(graph.initial),
-                                 "states": len(graph.states), "transitions": graph.transitions,
+            batches = [initial[i:i + batch_size] for i in range(0, len(initial), batch_size)]
+            wanted = frozenset(p for p in result.checked
+                               if p not in result.violations and p not in result.not_applicable)
+            blocked = bool(result.epochs_unavailable) or any(p in result.violations for p in ("P1", "P3"))
+            if blocked and not result.epochs_unavailable:
+                v = result.violations.get("P1") or result.violations["P3"]
+                result.epochs_unavailable = f"{v.prop} fails at n = {v.n}: some schedules never gather"
+            done = _run_batches(spec, n, batches, wanted, blocked, jobs, store, progress)
+            found: dict[str, list] = {}
+            for batch in done:
+                for prop, violations in batch.found.items():
+                    found.setdefault(prop, []).extend(violations)
+            epochs = _merge_epochs(result, n, done, found) if spec.measure_epochs and not blocked else dict(NO_EPOCHS)
+            for prop, violations in found.items():
+                # Shortest first; among equals the earliest batch, as in a single process.
+                result.violations[prop] = min(violations, key=lambda v: len(v.trace["steps"]))
+            result.per_n.append({"n": n, "initial_configurations": len(initial), "batches": len(batches),
+                                 "states": sum(b.states for b in done),
+                                 "transitions": sum(b.transitions for b in done),
                                  **epochs, "seconds": round(time.perf_counter() - started, 3)})
             if stop_at_first and result.violations:
                 break

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
 
 from tqdm import tqdm
 
-from .check import MODELS, run
+from .check import BATCH_SIZE, MODELS, run
 from .enumerate import count_with_multiplicity, fixed_configurations
 from .errors import ExitCode, InputError
 from .grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY, mirror_packed, parse_view_key
@@ -164,13 +165,13 @@ def _property_list(text: str) -> tuple[str, ...]:
     return tuple(p for p in PROPERTY_IDS if p in wanted)
 
 
-def _states_progress(max_robots: int):
+def _batches_progress(max_robots: int):
     bar = tqdm(total=max_robots, desc="n", unit=" n", disable=None, file=sys.stderr, leave=False)
 
-    def update(n: int, states: int):
+    def update(n: int, done: int, batches: int):
         if bar.n < n - 1:
             bar.update(n - 1 - bar.n)
-        bar.set_postfix_str(f"n={n} states={states}", refresh=False)
+        bar.set_postfix_str(f"n={n} batches {done}/{batches}", refresh=False)
         bar.refresh()
     return bar, update
 
@@ -179,12 +180,13 @@ def cmd_check(args) -> int:
     if args.scheduler not in MODELS:
         raise InputError(f"verify: --scheduler {args.scheduler}: not implemented yet")
     table = resolve_table(args.algorithm)
-    bar, update = _states_progress(args.max_robots)
+    bar, update = _batches_progress(args.max_robots)
     with bar:
         result = run(table, max_robots=args.max_robots, scheduler=args.scheduler, agreement=args.agreement,
                      multiplicity=args.multiplicity, properties=args.properties,
                      symmetry=not args.no_symmetry, max_states=args.max_states,
-                     max_memory=args.max_memory, progress=update)
+                     max_memory=args.max_memory, jobs=args.jobs, batch_size=args.batch_size,
+                     checkpoint=args.checkpoint, progress=update)
     doc = write_reports(result, args.report_dir)
     if args.json:
         print(json.dumps(doc, indent=2))
@@ -215,6 +217,13 @@ def _check_parser() -> _Parser:
                    help="do not reduce states by mirror symmetry (verdicts must not change)")
     p.add_argument("--max-states", type=_positive, default=None, metavar="K",
                    help="stop as incomplete (exit 3) past K distinct states for one n")
+    p.add_argument("--jobs", type=_positive, default=os.cpu_count() or 1, metavar="N",
+                   help="processes checking batches of initial configurations (default: all cores); "
+                        "results do not depend on it")
+    p.add_argument("--batch-size", type=_positive, default=BATCH_SIZE, metavar="K",
+                   help=f"initial configurations per batch (default {BATCH_SIZE})")
+    p.add_argument("--checkpoint", metavar="DIR",
+                   help="save finished batches in DIR; the same command run again resumes from them")
     p.add_argument("--max-memory", type=_memory, default=None, metavar="SIZE",
                    help="stop as incomplete (exit 3) when the process holds more than SIZE (e.g. 16G, 500M)")
     return p
