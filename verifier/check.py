@@ -3,10 +3,12 @@ configuration and check each property of SPEC §7, keeping for each the first n 
 which it fails and a shortest counterexample there (SPEC §8).
 
 Shortest: states are explored breadth first, so scanning them in index order
-meets the violations nearest the initial set first. Fewest robots: n ascends
-and a property's search stops at the first n that violates it. Livelock traces
-are lassos through the soonest-reached candidate cycle, short but not
-guaranteed shortest.
+meets the violations nearest the initial set first; the initial configurations
+of one n are split into batches (:data:`BATCH_SIZE`), each explored on its own,
+and the shortest violation over all batches is kept, the earliest batch among
+equals. Fewest robots: n ascends and a property's search stops at the first n
+that violates it. Livelock traces are lassos through the soonest-reached
+candidate cycle, short but not guaranteed shortest.
 """
 
 from __future__ import annotations
