@@ -23,8 +23,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from .configuration import FRAME_NAMES, State, apply, canonical_state, vertices
-from .explore import SearchLimit
-from .livelock import cycle_through_boundary
+from .livelock import ProductNodes, cycle_through_boundary
 from .grid import OFFSETS, S, STAY, frame_move
 from .properties import bounds_of, distance, edge_depth_increased, width_increased
 from .rules import RuleTable, is_extreme
@@ -201,13 +200,12 @@ class AsyncModel(SsyncModel):
             h0, c0 = min((h, c) for c, h in swarm.positions)
             return (tuple((c - c0, h - h0) for c, h in swarm.positions), tuple(swarm.pending), done)
 
-        nodes = {key(start_swarm, 0): 0}
-        swarms = [start_swarm]
-        dones = [0]
+        nodes = ProductNodes(max_nodes)
+        nodes.add(key(start_swarm, 0), (start_swarm, 0))
         edges: list = []
         head = 0
-        while head < len(swarms):
-            swarm, done = swarms[head], dones[head]
+        while head < len(nodes.items):
+            swarm, done = nodes.items[head]
             head += 1
             idle_stay = [r for r in range(n) if swarm.pending[r] is None and swarm.move(self.table, r) == STAY]
             free = [r for r in idle_stay if not done >> r & 1]
@@ -222,14 +220,7 @@ class AsyncModel(SsyncModel):
                     continue
                 acc = done | sum(1 << q for q in free) | ((1 << r) if kind == "move" else 0)
                 boundary = acc == full
-                k = key(nxt, 0 if boundary else acc)
-                j = nodes.get(k)
-                if j is None:
-                    if len(swarms) >= max_nodes:
-                        raise SearchLimit(f"fairness search of a livelock candidate exceeded {max_nodes} nodes")
-                    j = nodes[k] = len(swarms)
-                    swarms.append(nxt)
-                    dones.append(0 if boundary else acc)
+                j = nodes.add(key(nxt, 0 if boundary else acc), (nxt, 0 if boundary else acc))
                 out.append((j, tuple(("look", q) for q in free) + ((kind, r),), boundary))
             edges.append(out)
         found = cycle_through_boundary(edges)

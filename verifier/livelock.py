@@ -28,7 +28,7 @@ from .explore import Graph, SearchLimit, strongly_connected_components
 from .grid import OFFSETS, STAY
 from .ssync import view_at
 
-__all__ = ["livelock_components", "fair_cycle", "cycle_through_boundary"]
+__all__ = ["livelock_components", "fair_cycle", "cycle_through_boundary", "ProductNodes"]
 
 
 def livelock_components(graph: Graph, gathered=is_gathered) -> list[list[int]]:
@@ -43,6 +43,24 @@ def livelock_components(graph: Graph, gathered=is_gathered) -> list[list[int]]:
             found.append(sorted(component, key=lambda i: (graph.depth[i], i)))
     found.sort(key=lambda comp: (graph.depth[comp[0]], comp[0]))
     return found
+
+
+class ProductNodes:
+    """The numbered nodes of a fairness search, each kept with an item, and its size limit."""
+
+    def __init__(self, max_nodes: int):
+        self.index: dict = {}
+        self.items: list = []
+        self.max_nodes = max_nodes
+
+    def add(self, key, item) -> int:
+        j = self.index.get(key)
+        if j is None:
+            if len(self.items) >= self.max_nodes:
+                raise SearchLimit(f"fairness search of a livelock candidate exceeded {self.max_nodes} nodes")
+            j = self.index[key] = len(self.items)
+            self.items.append(item)
+        return j
 
 
 def _normal(positions):
@@ -68,12 +86,12 @@ def fair_cycle(model, members: set, positions, frames, max_nodes: int = 2_000_00
     n = len(positions)
     full = (1 << n) - 1
     start = (_normal(positions), 0)
-    nodes = {start: 0}
-    keys = [start]
+    nodes = ProductNodes(max_nodes)
+    nodes.add(start, start)
     edges: list[list[tuple[int, tuple[int, ...], bool]]] = []
     head = 0
-    while head < len(keys):
-        pos, seen = keys[head]
+    while head < len(nodes.items):
+        pos, seen = nodes.items[head]
         head += 1
         occupied = set(pos)
         moves = [model.global_move[frames[r]][view_at(pos[r], occupied)] for r in range(n)]
@@ -92,12 +110,7 @@ def fair_cycle(model, members: set, positions, frames, max_nodes: int = 2_000_00
             activated = seen | idle | sum(1 << r for r in movers)
             boundary = activated == full
             key = (_normal(new), 0 if boundary else activated)
-            j = nodes.get(key)
-            if j is None:
-                if len(keys) >= max_nodes:
-                    raise SearchLimit(f"fairness search of a livelock candidate exceeded {max_nodes} nodes")
-                j = nodes[key] = len(keys)
-                keys.append(key)
+            j = nodes.add(key, key)
             wake = tuple(r for r in range(n) if (idle | sum(1 << m for m in movers)) >> r & 1)
             out.append((j, wake, boundary))
         edges.append(out)
