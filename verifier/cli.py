@@ -14,10 +14,11 @@ from tqdm import tqdm
 from .check import BATCH_SIZE, MODELS, run
 from .enumerate import count_with_multiplicity, fixed_configurations
 from .errors import ExitCode, InputError
-from .grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY, mirror_packed, parse_view_key
+from .grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY, is_connected, mirror_packed, parse_view_key
 from .impossibility import impossibility
 from .mutants import single_view_mutants
 from .picture import LEGEND, view_picture
+from .promela import parse_configuration, promela_model
 from .properties import PROPERTY_IDS
 from .report import terminal_text, write_reports
 from .rules import is_invariant, resolve_table, table_document
@@ -335,6 +336,39 @@ def _impossibility_parser() -> _Parser:
     return p
 
 
+def cmd_export_promela(args) -> int:
+    table = resolve_table(args.algorithm)
+    if not is_invariant(table, args.agreement):
+        raise InputError(f"verify export-promela: table {table.name!r} is not frame-invariant under "
+                         f"{args.agreement}; only such tables are exported")
+    try:
+        robots = parse_configuration(args.config)
+    except ValueError as exc:
+        raise InputError(f"verify export-promela: --config: {exc}") from None
+    if not is_connected(set(robots)):
+        raise InputError("verify export-promela: --config is not connected")
+    text = promela_model(table, robots)
+    if args.output:
+        Path(args.output).write_text(text, encoding="utf-8")
+        print(f"wrote {args.output}: {len(robots)} robots; run: spin -a {args.output} && "
+              f"gcc -O2 -DSAFETY -o pan pan.c && ./pan")
+    else:
+        print(text, end="")
+    return ExitCode.HOLDS
+
+
+def _promela_parser() -> _Parser:
+    p = _Parser(prog="verify export-promela",
+                description="Write a Promela model of one initial configuration under SSYNC (P1 and "
+                            "permanent gathering asserted), for SPIN.")
+    p.add_argument("--config", required=True, metavar="C,H;C,H[,COUNT];...",
+                   help="the robots' vertices in doubled coordinates, e.g. '0,0;0,2;1,1'")
+    p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json")
+    p.add_argument("--agreement", default="one-axis", choices=tuple(AGREEMENT_FRAMES))
+    p.add_argument("--output", "-o", metavar="FILE.pml")
+    return p
+
+
 def _trace_parser(name: str, text: str) -> _Parser:
     p = _Parser(prog=f"verify {name}", description=text)
     p.add_argument("trace", metavar="TRACE.json")
@@ -376,6 +410,7 @@ SUBCOMMANDS = {
     "show": (_show_parser, cmd_show),
     "mutants": (_mutants_parser, cmd_mutants),
     "impossibility": (_impossibility_parser, cmd_impossibility),
+    "export-promela": (_promela_parser, cmd_export_promela),
 }
 
 
@@ -389,7 +424,8 @@ def _top_help() -> str:
             "  replay      re-execute a counterexample trace (verify replay TRACE.json)\n"
             "  show        print or draw a trace (verify show TRACE.json [--svg OUT.svg] [--html OUT.html])\n"
             "  mutants     check every single-view mutant (verify mutants --max-robots N)\n"
-            "  impossibility  Theorem 1 over all 7^6 two-robot tables (verify impossibility [--json])\n\n"
+            "  impossibility  Theorem 1 over all 7^6 two-robot tables (verify impossibility [--json])\n"
+            "  export-promela a Promela model of one configuration for SPIN (verify export-promela --config ...)\n\n"
             "Run 'verify --help-check' or 'verify COMMAND --help' for the options.\n\n" + EXIT_CODES_HELP)
 
 
