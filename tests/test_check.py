@@ -246,3 +246,19 @@ def test_a_killed_run_resumes_from_its_checkpoint(tmp_path):
                           capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert _without_timings(full / "summary.json") == _without_timings(resumed / "summary.json")
+
+
+def test_a_dask_cluster_gives_the_same_results(tmp_path):
+    pytest.importorskip("distributed")
+    table = write_table(tmp_path, {"name": "b", "rules": {**paper_rules(), "001110": "stay"}})
+    for name, extra in (("jobs", ["--jobs", "1"]), ("cluster", ["--cluster", "local", "--jobs", "2"])):
+        assert main(["--max-robots", "5", "--algorithm", table, "--batch-size", "20", *extra,
+                     "--report-dir", str(tmp_path / name), "--quiet"]) == 1
+    assert _without_timings(tmp_path / "jobs" / "summary.json") == \
+        _without_timings(tmp_path / "cluster" / "summary.json")
+
+
+def test_an_unreachable_cluster_is_an_input_error(capsys, tmp_path):
+    pytest.importorskip("distributed")
+    assert main(["--max-robots", "2", "--cluster", "tcp://127.0.0.1:9", "--report-dir", str(tmp_path)]) == 2
+    assert "cannot connect" in capsys.readouterr().err

@@ -304,7 +304,7 @@ class Checkpoint:
         os.replace(tmp, self._path(n, i))
 
 
-def _run_batches(spec, n, batches, wanted, blocked, jobs, checkpoint, progress):
+def _run_batches(spec, n, batches, wanted, blocked, jobs, checkpoint, progress, cluster=None):
     results = [checkpoint.load(n, i) if checkpoint else None for i in range(len(batches))]
     todo = [i for i, r in enumerate(results) if r is None]
 
@@ -315,6 +315,12 @@ def _run_batches(spec, n, batches, wanted, blocked, jobs, checkpoint, progress):
         if progress:
             progress(n, sum(r is not None for r in results), len(batches))
 
+    if cluster is not None:
+        from distributed import as_completed as finished
+        futures = {cluster.submit(check_batch, spec, n, batches[i], wanted, blocked, pure=False): i for i in todo}
+        for future in finished(futures):
+            done(futures[future], future.result())
+        return results
     if jobs <= 1 or len(todo) <= 1:
         for i in todo:
             done(i, check_batch(spec, n, batches[i], wanted, blocked))
@@ -356,12 +362,14 @@ def _merge_epochs(result: RunResult, n: int, batches: list[BatchResult], found: 
 def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreement: str = "one-axis",
         multiplicity: bool = False, properties=PROPERTY_IDS, symmetry: bool = True,
         stop_at_first: bool = False, max_states: int | None = None, max_memory: int | None = None,
-        jobs: int = 1, batch_size: int = BATCH_SIZE, checkpoint=None, progress=None) -> RunResult:
+        jobs: int = 1, batch_size: int = BATCH_SIZE, checkpoint=None, cluster=None,
+        progress=None) -> RunResult:
     """Check ``table`` for every n up to ``max_robots`` under ``scheduler`` (SPEC §5).
 
-    ``jobs`` processes check batches of ``batch_size`` initial configurations;
-    with ``checkpoint`` (a directory) finished batches are saved and a rerun of
-    the same command resumes from them. ``progress(n, batches done, batches)``
+    ``jobs`` processes check batches of ``batch_size`` initial configurations,
+    or the workers of ``cluster`` (a ``distributed.Client``) do; with
+    ``checkpoint`` (a directory) finished batches are saved and a rerun of the
+    same command resumes from them. ``progress(n, batches done, batches)``
     is called as batches finish.
     """
     model = MODELS[scheduler](table, agreement, symmetry)
@@ -382,7 +390,7 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
             if blocked and not result.epochs_unavailable:
                 v = result.violations.get("P1") or result.violations["P3"]
                 result.epochs_unavailable = f"{v.prop} fails at n = {v.n}: some schedules never gather"
-            done = _run_batches(spec, n, batches, wanted, blocked, jobs, store, progress)
+            done = _run_batches(spec, n, batches, wanted, blocked, jobs, store, progress, cluster)
             found: dict[str, list] = {}
             for batch in done:
                 for prop, violations in batch.found.items():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -177,17 +178,40 @@ def _batches_progress(max_robots: int):
     return bar, update
 
 
+@contextlib.contextmanager
+def _cluster(address: str | None, jobs: int):
+    """A dask.distributed client: ``local`` starts a LocalCluster of ``jobs`` workers."""
+    if address is None:
+        yield None
+        return
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise InputError("verify: --cluster needs dask.distributed: pip install -e '.[cluster]'") from None
+    if address == "local":
+        with LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
+                          dashboard_address=None) as local, Client(local) as client:
+            yield client
+        return
+    try:
+        client = Client(address, timeout=10)
+    except OSError as exc:
+        raise InputError(f"verify: --cluster {address}: cannot connect: {exc}") from None
+    with client:
+        yield client
+
+
 def cmd_check(args) -> int:
     if args.scheduler not in MODELS:
         raise InputError(f"verify: --scheduler {args.scheduler}: not implemented yet")
     table = resolve_table(args.algorithm)
     bar, update = _batches_progress(args.max_robots)
-    with bar:
+    with bar, _cluster(args.cluster, args.jobs) as cluster:
         result = run(table, max_robots=args.max_robots, scheduler=args.scheduler, agreement=args.agreement,
                      multiplicity=args.multiplicity, properties=args.properties,
                      symmetry=not args.no_symmetry, max_states=args.max_states,
                      max_memory=args.max_memory, jobs=args.jobs, batch_size=args.batch_size,
-                     checkpoint=args.checkpoint, progress=update)
+                     checkpoint=args.checkpoint, cluster=cluster, progress=update)
     doc = write_reports(result, args.report_dir)
     if args.json:
         print(json.dumps(doc, indent=2))
@@ -221,6 +245,9 @@ def _check_parser() -> _Parser:
     p.add_argument("--jobs", type=_positive, default=os.cpu_count() or 1, metavar="N",
                    help="processes checking batches of initial configurations (default: all cores); "
                         "results do not depend on it")
+    p.add_argument("--cluster", metavar="local|tcp://HOST:PORT",
+                   help="check batches on dask.distributed workers (extra [cluster]); 'local' starts "
+                        "--jobs workers here")
     p.add_argument("--batch-size", type=_positive, default=BATCH_SIZE, metavar="K",
                    help=f"initial configurations per batch (default {BATCH_SIZE})")
     p.add_argument("--checkpoint", metavar="DIR",
