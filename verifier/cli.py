@@ -202,8 +202,6 @@ def _cluster(address: str | None, jobs: int):
 
 
 def cmd_check(args) -> int:
-    if args.scheduler not in MODELS:
-        raise InputError(f"verify: --scheduler {args.scheduler}: not implemented yet")
     table = resolve_table(args.algorithm)
     bar, update = _batches_progress(args.max_robots)
     with bar, _cluster(args.cluster, args.jobs) as cluster:
@@ -229,7 +227,7 @@ def _check_parser() -> _Parser:
                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N")
     p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json")
-    p.add_argument("--scheduler", default="ssync", choices=("fsync", "ssync", "async"))
+    p.add_argument("--scheduler", default="ssync", choices=tuple(MODELS))
     p.add_argument("--agreement", default="one-axis", choices=tuple(AGREEMENT_FRAMES))
     p.add_argument("--multiplicity", action="store_true",
                    help="also start from n robots on k < n vertices (every vertex holding one or more)")
