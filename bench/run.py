@@ -88,7 +88,7 @@ def main():
         f"Command: `python bench/run.py --min-n {args.min_n} --max-n {args.max_n} "
         f"--reference-max-n {args.reference_max_n}`. Paper's table, SSYNC, one-axis, distinct vertices.", "",
         "| n | configurations | enumeration /s | states | transitions | explore states/s | epoch states | "
-        "epochs s | worst epochs | full run s (all properties) | peak RSS MB |",
+        "epochs s | worst epochs | `run` s (n = 1..n, all properties) | peak RSS MB |",
         "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['n']} | {r['configurations']} | {r['configurations'] / max(r['enumeration_s'], 1e-9):,.0f} | "
@@ -106,8 +106,16 @@ def main():
                          f"x{r['reference_enumeration_s'] / max(r['enumeration_s'], 1e-9):.0f} | "
                          f"{r['reference_run_s']:.2f} | {r['fast_same_properties_s']:.2f} | "
                          f"x{r['reference_run_s'] / max(r['fast_same_properties_s'], 1e-9):.0f} |")
+    # This script owns the part of the file before its first "## " section; the
+    # sections after it (batches, SPIN, targets) are measured by other commands.
+    try:
+        with open(args.out, encoding="utf-8") as fh:
+            old = fh.read()
+        rest = old[old.index("\n## "):] if "\n## " in old else ""
+    except OSError:
+        rest = ""
     with open(args.out, "w", encoding="utf-8") as fh:
-        fh.write("\n".join(lines) + "\n")
+        fh.write("\n".join(lines) + "\n" + rest)
     print("\n".join(lines))
 
 
