@@ -28,7 +28,7 @@ from .grid import OFFSETS, S, STAY, frame_move
 from .properties import bounds_of, distance, edge_depth_increased, width_increased
 from .rules import RuleTable, is_extreme
 from .ssync import SsyncModel, view_at
-from .trace import AsyncSwarm
+from .trace import AsyncSwarm, swarm_of_state
 
 __all__ = ["AsyncModel", "IDLE"]
 
@@ -158,12 +158,8 @@ class AsyncModel(SsyncModel):
 
     def label_path(self, graph, path, final_action=None):
         """Turn a path of the stored graph into events of labelled robots (for a trace)."""
-        first = graph.states[path[0][0]]
-        positions, frames = [], []
-        for c, h, f2, k in first:
-            positions += [(c, h)] * k
-            frames += [f2 >> 3] * k
-        start = AsyncSwarm(positions, frames)
+        # Every state on a path starts from an initial one, where no robot has a recorded move.
+        start = swarm_of_state(graph.states[path[0][0]], frame_shift=3, kind=AsyncSwarm)
         swarm = start.copy()
         events = []
         actions = [label[0] for _, label in path[1:]] + ([final_action] if final_action else [])

@@ -54,7 +54,7 @@ from .configuration import apply, canonical_state, is_gathered
 from .explore import Graph, Limits, explore, strongly_connected_components
 from .grid import OFFSETS, STAY
 from .ssync import view_at
-from .trace import Swarm
+from .trace import swarm_of_state
 
 __all__ = ["EpochModel", "Unbounded", "epoch_values", "worst_epochs", "witness_rounds", "fsync_rounds",
            "bounds"]
@@ -195,12 +195,7 @@ def witness_rounds(model, graph: Graph, values, component_of, start_index: int):
     state, the activated robots of each round, and the rounds after which an
     epoch ends.
     """
-    estate = graph.states[start_index]
-    positions, frames = [], []
-    for c, h, f2, k in estate:
-        positions += [(c, h)] * k
-        frames += [f2 >> 1] * k
-    start = Swarm(positions, frames)
+    start = swarm_of_state(graph.states[start_index], frame_shift=1)
     swarm = start.copy()
     activated: set[int] = set()
     rounds, boundaries = [], []

@@ -113,13 +113,17 @@ class AsyncSwarm(Swarm):
                  "count": k} for (p, f, m), k in sorted(counts.items(), key=order)]
 
 
-def swarm_of_state(state) -> Swarm:
-    """Label the robots of a state group by group, in the state's own coordinates."""
+def swarm_of_state(state, frame_shift: int = 0, kind=Swarm) -> Swarm:
+    """Label the robots of a state group by group, in the state's own coordinates.
+
+    ``frame_shift`` drops the bits that models fold into the frame index (the
+    epoch graph's activated flag, ASYNC's recorded move); robots start idle.
+    """
     positions, frames = [], []
     for c, h, f, k in state:
         positions += [(c, h)] * k
-        frames += [f] * k
-    return Swarm(positions, frames)
+        frames += [f >> frame_shift] * k
+    return kind(positions, frames)
 
 
 def pick_robots(swarm: Swarm, vertex, frame: int, count: int, taken: set) -> list[int]:
