@@ -118,7 +118,7 @@ def _scan_states(finder: _Finder, model, graph):
                 start, rounds, _ = model.label_path(graph, path_to(graph, i))
                 finder.record("P1", "disconnection", "the visibility graph becomes disconnected", start, rounds)
             continue
-        active_state = [c for c in model.state_checks if finder.want(c[0]) and c[1] not in _kinds(finder, c[0])]
+        active_state = [c for c in model.state_checks if finder.want(c[0])]
         active_step = [c for c in model.step_checks if finder.want(c[0])]
         if not (active_state or active_step):
             if not finder.wanted - set(finder.found):
@@ -137,10 +137,6 @@ def _scan_states(finder: _Finder, model, graph):
                     start, rounds, _ = model.label_path(graph, path_to(graph, i), action)
                     finder.record(prop, kind, text, start, rounds)
             active_step = [c for c in active_step if finder.want(c[0])]
-
-
-def _kinds(finder, prop):
-    return {v.kind for v in finder.found.get(prop, [])}
 
 
 def _scan_polygon(finder: _Finder, model, graph):
@@ -338,7 +334,7 @@ def _run_batches(spec, n, batches, wanted, blocked, jobs, checkpoint, progress, 
 
 def _merge_epochs(result: RunResult, n: int, batches: list[BatchResult], found: dict) -> dict:
     reasons = [b.epochs["unavailable"] for b in batches if b.epochs and "unavailable" in b.epochs]
-    reasons += [f"{p} fails at n = {n}: some schedules never gather" for p in ("P1", "P3") if p in found]
+    # A batch that finds P1 or P3 failing reports its epochs as unavailable itself.
     if reasons:
         result.epochs_unavailable = result.epochs_unavailable or reasons[0]
     measured = [b.epochs for b in batches if b.epochs]

@@ -116,7 +116,7 @@ def explore(model: Model, initial_states: Iterable[Hashable], limits: Limits = L
             j = graph.index.get(nxt)
             if j is None:
                 if limits.max_states is not None and len(graph.states) >= limits.max_states:
-                    limits.check(len(graph.states) + 1)
+                    raise SearchLimit(f"more than {limits.max_states} states")
                 j = graph._add(nxt, (i, label), graph.depth[i] + 1)
             out.append((j, label))
         graph.edges[i] = out
