@@ -191,15 +191,6 @@ def test_livelock_trace_is_a_fair_lasso():
     replay(v.trace)
 
 
-def test_mutants_command(capsys):
-    assert main(["mutants", "--max-robots", "3", "--json"]) == 0
-    doc = json.loads(capsys.readouterr().out)
-    assert len(doc["mutants"]) == 176 and doc["killed"] + doc["survived"] == 176
-    assert doc["killed"] >= 50
-    for m in doc["mutants"]:
-        assert (m["status"] == "killed") == bool(m["properties"])
-
-
 def _without_timings(path):
     return re.sub(r'("seconds": )[0-9.]+', r"\1T", path.read_text())
 
@@ -236,11 +227,11 @@ def test_a_killed_run_resumes_from_its_checkpoint(tmp_path):
     proc = subprocess.Popen(args + ["--report-dir", str(resumed), "--checkpoint", str(ckpt), "--quiet"],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.time() + 120
-    while time.time() < deadline and len(list(ckpt.glob("*-n7-b*.pickle"))) < 3:
+    while time.time() < deadline and len(list(ckpt.glob("*-n7-b*.json"))) < 3:
         time.sleep(0.05)
     proc.kill()
     proc.wait()
-    saved = len(list(ckpt.glob("*-n7-b*.pickle")))
+    saved = len(list(ckpt.glob("*-n7-b*.json")))
     assert 3 <= saved < 19, "kill the run while n = 7 is half done"
     done = subprocess.run(args + ["--report-dir", str(resumed), "--checkpoint", str(ckpt), "--quiet"],
                           capture_output=True, text=True)

@@ -13,17 +13,15 @@ candidate cycle, short but not guaranteed shortest.
 
 from __future__ import annotations
 
-import hashlib
+import json
 import multiprocessing
-import os
-import pickle
 import time
 from collections import Counter
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from .asynchronous import AsyncModel
+from .checkpoint import CheckpointStore
 from .epochs import Unbounded, bounds, fsync_rounds, witness_rounds, worst_epochs
 from .explore import Limits, SearchLimit, explore, path_to
 from .fsync import FsyncModel
@@ -232,6 +230,8 @@ class RunSpec:
     symmetry: bool
     measure_epochs: bool
     limits: Limits
+    engine: str = "python"
+    multiplicity: bool = False
 
     def model(self):
         return MODELS[self.scheduler](self.table, self.agreement, self.symmetry)
@@ -246,8 +246,17 @@ class BatchResult:
     epochs: dict | None
 
 
-def check_batch(spec: RunSpec, n: int, initial: list, wanted: frozenset, epochs_blocked: bool) -> BatchResult:
-    """Explore from one batch of initial configurations and check every wanted property."""
+def check_batch(spec: RunSpec, n: int, initial: list | None, wanted: frozenset, epochs_blocked: bool,
+                jobs: int = 1) -> BatchResult:
+    """Explore from one batch of initial configurations and check every wanted property.
+
+    With the compiled engine ``initial=None`` stands for every initial configuration
+    of ``n`` robots, and ``jobs`` threads expand states; the python engine needs the
+    configurations and runs in one thread.
+    """
+    if spec.engine == "compiled":
+        from .engine.check import check_batch as compiled_batch
+        return compiled_batch(spec, n, initial, wanted, epochs_blocked, multiplicity=spec.multiplicity, jobs=jobs)
     model = spec.model()
     graph = explore(model, initial, spec.limits)
     finder = _Finder(wanted, model, n)
@@ -265,6 +274,9 @@ def check_batch(spec: RunSpec, n: int, initial: list, wanted: frozenset, epochs_
 
 
 MODELS = {"ssync": SsyncModel, "fsync": FsyncModel, "async": AsyncModel}
+#: The engines (``--engine``): the compiled one (numba kernels, :mod:`verifier.engine`) and
+#: the python one (the readable path and the oracle); ASYNC runs on the python engine.
+ENGINES = ("compiled", "python")
 
 
 #: Initial configurations per batch. Batches are explored independently (states reachable
@@ -273,35 +285,111 @@ MODELS = {"ssync": SsyncModel, "fsync": FsyncModel, "async": AsyncModel}
 BATCH_SIZE = 20000
 
 
+def _violation_doc(v: Violation) -> dict:
+    return {"prop": v.prop, "n": v.n, "kind": v.kind, "description": v.description, "trace": v.trace}
+
+
+def _batch_doc(batch: BatchResult) -> dict:
+    """A finished batch as a JSON document; :func:`_batch_of` inverts it exactly."""
+    epochs = batch.epochs
+    if epochs is not None and "distribution" in epochs:
+        # A Counter with int keys: as [epochs, count] pairs, in order.
+        epochs = {**epochs, "distribution": [[k, v] for k, v in epochs["distribution"].items()]}
+    return {"initial": batch.initial, "states": batch.states, "transitions": batch.transitions,
+            "found": {prop: [_violation_doc(v) for v in found] for prop, found in batch.found.items()},
+            "epochs": epochs}
+
+
+def _is_int(x) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool)
+
+
+def _fields(doc, what: str, **kinds):
+    """``doc`` as a dict holding each field with the type its check accepts; ValueError if not."""
+    if not isinstance(doc, dict):
+        raise ValueError(f"{what} is not an object")
+    for name, ok in kinds.items():
+        if name not in doc:
+            raise ValueError(f"{what} lacks {name!r}")
+        if not ok(doc[name]):
+            raise ValueError(f"{what} has a malformed {name!r}")
+    return doc
+
+
+def _int_or_none(x) -> bool:
+    return x is None or _is_int(x)
+
+
+def _of(*types):
+    return lambda x: isinstance(x, types)
+
+
+def _violation_of(doc, where: str) -> Violation:
+    _fields(doc, where, prop=_of(str), n=_is_int, kind=_of(str), description=_of(str), trace=_of(dict))
+    return Violation(doc["prop"], doc["n"], doc["kind"], doc["description"], doc["trace"])
+
+
+def _epochs_of(doc: dict | None) -> dict | None:
+    if doc is None:
+        return None
+    if "unavailable" in doc:
+        return _fields(doc, "epochs", unavailable=_of(str))
+    pairs = lambda x: isinstance(x, list) and all(isinstance(p, list) and len(p) == 2 and all(map(_is_int, p))
+                                                  for p in x)
+    _fields(doc, "epochs", worst=_is_int, configuration=_of(list), witness=_of(dict), distribution=pairs,
+            fsync=_int_or_none, epoch_states=_int_or_none)
+    distribution = Counter({k: v for k, v in doc["distribution"]})
+    if len(distribution) != len(doc["distribution"]):
+        raise ValueError("epochs has a repeated key in 'distribution'")
+    return {**doc, "distribution": distribution}
+
+
+def _batch_of(doc) -> BatchResult:
+    """The finished batch of a :func:`_batch_doc` document; ValueError (one line) if malformed."""
+    found_ok = lambda x: isinstance(x, dict) and all(isinstance(v, list) for v in x.values())
+    _fields(doc, "the batch", initial=_is_int, states=_is_int, transitions=_is_int, found=found_ok,
+            epochs=_of(dict, type(None)))
+    found = {prop: [_violation_of(v, f"a {prop} violation") for v in vs] for prop, vs in doc["found"].items()}
+    return BatchResult(doc["initial"], doc["states"], doc["transitions"], found, _epochs_of(doc["epochs"]))
+
+
 class Checkpoint:
     """Finished batches of one run, saved as they complete, keyed by everything that
-    determines their result."""
+    determines their result: ``<key16>-n<n>-b<i>.json`` in ``directory``, plain JSON
+    (:mod:`verifier.checkpoint`; nothing is ever unpickled)."""
 
     def __init__(self, directory, spec: RunSpec, multiplicity: bool, properties, batch_size: int):
-        self.directory = Path(directory)
-        self.directory.mkdir(parents=True, exist_ok=True)
-        text = repr((spec, multiplicity, tuple(properties), batch_size))
-        self.key = hashlib.sha256(text.encode()).hexdigest()[:16]
+        self.store = CheckpointStore(directory, repr((spec, multiplicity, tuple(properties), batch_size)))
 
-    def _path(self, n: int, i: int) -> Path:
-        return self.directory / f"{self.key}-n{n}-b{i}.pickle"
+    def load(self, n: int, i: int, initial: int | None = None) -> BatchResult | None:
+        """Batch ``i`` of ``n`` if saved (of ``initial`` configurations, when given); None if not.
 
-    def load(self, n: int, i: int):
-        try:
-            with open(self._path(n, i), "rb") as fh:
-                return pickle.load(fh)
-        except (OSError, EOFError, pickle.UnpicklingError):
+        Raises :class:`~verifier.errors.InputError` if the file is there but is not such a batch.
+        """
+        name = f"n{n}-b{i}"
+        record = self.store.load(name)
+        if record is None:
             return None
+        try:
+            batch = _batch_of(record[0])
+        except ValueError as exc:
+            raise self.store.refuse(name, f"not a finished batch: {exc}") from None
+        if initial is not None and batch.initial != initial:
+            raise self.store.refuse(name, f"a batch of {batch.initial} initial configurations, "
+                                          f"this run's has {initial}")
+        return batch
 
     def save(self, n: int, i: int, batch: BatchResult):
-        tmp = self._path(n, i).with_suffix(".tmp")
-        with open(tmp, "wb") as fh:
-            pickle.dump(batch, fh)
-        os.replace(tmp, self._path(n, i))
+        doc = _batch_doc(batch)
+        if _batch_of(json.loads(json.dumps(doc))) != batch:
+            raise InternalError(f"batch {i} of n = {n} does not round-trip through JSON (a tuple or "
+                                "a non-str key in a trace?)")
+        self.store.save(f"n{n}-b{i}", doc)
 
 
 def _run_batches(spec, n, batches, wanted, blocked, jobs, checkpoint, progress, cluster=None):
-    results = [checkpoint.load(n, i) if checkpoint else None for i in range(len(batches))]
+    results = [checkpoint.load(n, i, None if batch is None else len(batch)) if checkpoint else None
+               for i, batch in enumerate(batches)]
     todo = [i for i, r in enumerate(results) if r is None]
 
     def done(i, batch):
@@ -317,9 +405,10 @@ def _run_batches(spec, n, batches, wanted, blocked, jobs, checkpoint, progress, 
         for future in finished(futures):
             done(futures[future], future.result())
         return results
-    if jobs <= 1 or len(todo) <= 1:
+    if jobs <= 1 or len(todo) <= 1 or spec.engine == "compiled":
+        # The compiled engine parallelises inside one batch, with threads.
         for i in todo:
-            done(i, check_batch(spec, n, batches[i], wanted, blocked))
+            done(i, check_batch(spec, n, batches[i], wanted, blocked, jobs))
         return results
     with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork")) as pool:
         futures = {pool.submit(check_batch, spec, n, batches[i], wanted, blocked): i for i in todo}
@@ -357,29 +446,43 @@ def _merge_epochs(result: RunResult, n: int, batches: list[BatchResult], found: 
 
 def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreement: str = "one-axis",
         multiplicity: bool = False, properties=PROPERTY_IDS, symmetry: bool = True,
-        stop_at_first: bool = False, max_states: int | None = None, max_memory: int | None = None,
-        jobs: int = 1, batch_size: int = BATCH_SIZE, checkpoint=None, cluster=None,
+        stop_at_first: bool = False, stop_when_settled: bool = False, engine: str = "compiled",
+        max_states: int | None = None, max_memory: int | None = None,
+        jobs: int = 1, batch_size: int | None = None, checkpoint=None, cluster=None,
         progress=None) -> RunResult:
     """Check ``table`` for every n up to ``max_robots`` under ``scheduler`` (SPEC §5).
 
-    ``jobs`` processes check batches of ``batch_size`` initial configurations,
-    or the workers of ``cluster`` (a ``distributed.Client``) do; with
-    ``checkpoint`` (a directory) finished batches are saved and a rerun of the
-    same command resumes from them. ``progress(n, batches done, batches)``
-    is called as batches finish.
+    The compiled engine explores each n as one graph with ``jobs`` threads; the
+    python engine (and either engine given ``batch_size`` or ``cluster``) checks
+    batches of ``batch_size`` initial configurations (default :data:`BATCH_SIZE`),
+    in ``jobs`` processes (python engine) or on the workers of ``cluster`` (a
+    ``distributed.Client``). With ``checkpoint`` (a directory) finished batches
+    are saved and a rerun of the same command resumes from them.
+    ``progress(n, batches done, batches)`` is called as batches finish.
     """
+    if engine not in ENGINES:
+        raise ValueError(f"unknown engine {engine!r}")
     model = MODELS[scheduler](table, agreement, symmetry)
+    if scheduler == "async":
+        engine = "python"
+    one_graph = engine == "compiled" and batch_size is None and cluster is None
+    batch_size = batch_size or BATCH_SIZE
     spec = RunSpec(table, scheduler, agreement, symmetry,
-                   "P4" in properties and "P4" not in model.not_applicable, Limits(max_states, max_memory))
-    store = Checkpoint(checkpoint, spec, multiplicity, properties, batch_size) if checkpoint else None
+                   "P4" in properties and "P4" not in model.not_applicable, Limits(max_states, max_memory),
+                   engine, multiplicity)
+    store = Checkpoint(checkpoint, spec, multiplicity, properties, None if one_graph else batch_size) \
+        if checkpoint else None
     result = RunResult(table, model.scheduler, agreement, multiplicity, max_robots, tuple(properties),
                        mirror_reduced=model.mirror, frames_explicit=model.frames_explicit,
                        not_applicable=dict(model.not_applicable))
     try:
         for n in range(1, max_robots + 1):
             started = time.perf_counter()
-            initial = model.initial_states(n, multiplicity)
-            batches = [initial[i:i + batch_size] for i in range(0, len(initial), batch_size)]
+            if one_graph:
+                batches = [None]
+            else:
+                initial = model.initial_states(n, multiplicity)
+                batches = [initial[i:i + batch_size] for i in range(0, len(initial), batch_size)]
             wanted = frozenset(p for p in result.checked
                                if p not in result.violations and p not in result.not_applicable)
             blocked = bool(result.epochs_unavailable) or any(p in result.violations for p in ("P1", "P3"))
@@ -395,11 +498,17 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
             for prop, violations in found.items():
                 # Shortest first; among equals the earliest batch, as in a single process.
                 result.violations[prop] = min(violations, key=lambda v: len(v.trace["steps"]))
-            result.per_n.append({"n": n, "initial_configurations": len(initial), "batches": len(batches),
+            # Fewest robots first, then the order of SPEC §7, whatever order the scans found them in.
+            result.violations = dict(sorted(result.violations.items(),
+                                            key=lambda item: (item[1].n, PROPERTY_IDS.index(item[0]))))
+            result.per_n.append({"n": n, "initial_configurations": sum(b.initial for b in done),
+                                 "batches": len(batches),
                                  "states": sum(b.states for b in done),
                                  "transitions": sum(b.transitions for b in done),
                                  **epochs, "seconds": round(time.perf_counter() - started, 3)})
             if stop_at_first and result.violations:
+                break
+            if stop_when_settled and _settled(result):
                 break
     except SearchLimit as exc:
         result.incomplete = f"limit reached at n = {n}: {exc}"
@@ -408,6 +517,14 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
     except KeyboardInterrupt:
         result.incomplete = f"interrupted at n = {n}"
     return result
+
+
+def _settled(result: RunResult) -> bool:
+    """Whether no larger n can change the verdict of any checked property: each is
+    violated, does not apply, or (P4) cannot be measured because P1 or P3 fails."""
+    return all(p in result.violations or p in result.not_applicable
+               or (p == "P4" and ("P1" in result.violations or "P3" in result.violations))
+               for p in result.checked)
 
 
 def property_rows(result: RunResult) -> list[dict]:

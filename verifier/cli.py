@@ -12,7 +12,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from .check import BATCH_SIZE, MODELS, run
+from .check import BATCH_SIZE, ENGINES, MODELS, run
 from .enumerate import count_with_multiplicity, fixed_configurations
 from .errors import ExitCode, InputError
 from .grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY, is_connected, mirror_packed, parse_view_key
@@ -209,6 +209,7 @@ def cmd_check(args) -> int:
                      multiplicity=args.multiplicity, properties=args.properties,
                      symmetry=not args.no_symmetry, max_states=args.max_states,
                      max_memory=args.max_memory, jobs=args.jobs, batch_size=args.batch_size,
+                     engine=args.engine,
                      checkpoint=args.checkpoint, cluster=cluster, progress=update)
     doc = write_reports(result, args.report_dir)
     if args.json:
@@ -241,13 +242,17 @@ def _check_parser() -> _Parser:
     p.add_argument("--max-states", type=_positive, default=None, metavar="K",
                    help="stop as incomplete (exit 3) past K distinct states for one n")
     p.add_argument("--jobs", type=_positive, default=os.cpu_count() or 1, metavar="N",
-                   help="processes checking batches of initial configurations (default: all cores); "
-                        "results do not depend on it")
+                   help="threads of the compiled engine, or processes checking batches with the python "
+                        "engine (default: all cores); results do not depend on it")
     p.add_argument("--cluster", metavar="local|tcp://HOST:PORT",
                    help="check batches on dask.distributed workers (extra [cluster]); 'local' starts "
                         "--jobs workers here")
-    p.add_argument("--batch-size", type=_positive, default=BATCH_SIZE, metavar="K",
-                   help=f"initial configurations per batch (default {BATCH_SIZE})")
+    p.add_argument("--batch-size", type=_positive, default=None, metavar="K",
+                   help=f"check batches of K initial configurations, each explored on its own (python "
+                        f"engine: default {BATCH_SIZE}; compiled engine: one graph per n unless given)")
+    p.add_argument("--engine", default="compiled", choices=ENGINES,
+                   help="compiled (numba kernels, default) or python (the readable reference path); "
+                        "ASYNC always runs on the python engine")
     p.add_argument("--checkpoint", metavar="DIR",
                    help="save finished batches in DIR; the same command run again resumes from them")
     p.add_argument("--max-memory", type=_memory, default=None, metavar="SIZE",
@@ -293,38 +298,14 @@ def _show_parser() -> _Parser:
 
 
 def cmd_mutants(args) -> int:
+    from .mutants import mutants_document, mutants_text
+
     base = resolve_table(args.algorithm)
-    if not is_invariant(base, "one-axis"):
-        raise InputError(f"verify mutants: table {base.name!r} is not mirror-invariant")
-    rows = []
-    mutants = single_view_mutants(base)
-    for mutant in tqdm(mutants, desc="mutants", disable=None, file=sys.stderr, leave=False):
-        result = run(mutant.table, max_robots=args.max_robots, stop_at_first=True)
-        first = min((v.n for v in result.violations.values()), default=None)
-        rows.append({"mutant": mutant.label, "view": mutant.view, "mirror_view": mutant.mirror_view,
-                     "from": MOVE_NAMES[mutant.old], "to": MOVE_NAMES[mutant.new],
-                     "status": "killed" if result.violations else
-                               ("incomplete" if result.incomplete else "survived"),
-                     "first_violation_n": first,
-                     "properties": sorted((p for p, v in result.violations.items() if v.n == first),
-                                          key=PROPERTY_IDS.index)})
-    killed = sum(r["status"] == "killed" for r in rows)
-    survived = [r for r in rows if r["status"] == "survived"]
-    if args.json:
-        print(json.dumps({"algorithm": base.name, "max_robots": args.max_robots, "mutants": rows,
-                          "killed": killed, "survived": len(survived)}, indent=2))
-        return ExitCode.HOLDS
-    print(f"{'mutant':<32} {'status':<9} {'n':>2}  first violated")
-    for r in rows:
-        n = "-" if r["first_violation_n"] is None else r["first_violation_n"]
-        print(f"{r['mutant']:<32} {r['status']:<9} {n:>2}  {','.join(r['properties']) or '-'}")
-    print()
-    if survived:
-        print(f"Survivors to look at (equivalent variants, or views that need more than "
-              f"{args.max_robots} robots):")
-        for r in survived:
-            print(f"  {r['mutant']}")
-    print(f"Result: {killed} of {len(rows)} mutants killed, {len(survived)} survived, n <= {args.max_robots}.")
+    doc = mutants_document(
+        base, max_robots=args.max_robots, properties=args.properties, scheduler=args.scheduler,
+        agreement=args.agreement, multiplicity=args.multiplicity, engine=args.engine,
+        progress=lambda mutants: tqdm(mutants, desc="mutants", disable=None, file=sys.stderr, leave=False))
+    print(json.dumps(doc, indent=2) if args.json else mutants_text(doc))
     return ExitCode.HOLDS
 
 
@@ -401,9 +382,18 @@ def _trace_parser(name: str, text: str) -> _Parser:
 
 
 def _mutants_parser() -> _Parser:
-    p = _Parser(prog="verify mutants", description="Check every mirror-invariant single-view mutant.")
+    p = _Parser(prog="verify mutants", description="Check every mirror-invariant single-view mutant: "
+                "each until every checked property is violated or N is reached.")
     p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N")
     p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json")
+    p.add_argument("--scheduler", default="ssync", choices=tuple(MODELS))
+    p.add_argument("--agreement", default="one-axis", choices=tuple(AGREEMENT_FRAMES))
+    p.add_argument("--multiplicity", action="store_true",
+                   help="also start from n robots on k < n vertices (every vertex holding one or more)")
+    p.add_argument("--properties", type=_property_list, default=PROPERTY_IDS, metavar="P1,P2,...",
+                   help=f"check only these ({','.join(PROPERTY_IDS)}); one column each")
+    p.add_argument("--engine", default="compiled", choices=("compiled", "python"),
+                   help="the exploration engine (default compiled); results do not depend on it")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     return p
 

@@ -1,0 +1,7 @@
+"""The compiled engine: states as fixed-width integer keys, numba kernels for successors,
+canonical forms, the hash-table store and the checks, and graphs as CSR arrays.
+
+Everything above the engine (properties' verdicts, traces, reports) is shared with
+the python engine; :mod:`verifier.engine.graph` lets the python code that builds
+traces walk a compiled graph state by state.
+"""

@@ -1,0 +1,150 @@
+"""P2 (Lemma 7) compiled: the reachable extremes of every state over the condensation.
+
+The same computation as :func:`verifier.polygon.reachable_extremes` (read its
+docstring for why it is sound), on CSR arrays: each edge's label is the
+transform from the successor's coordinates to the state's, packed by
+:func:`verifier.engine.rounds.state_rounds`. Components are taken in Tarjan's
+reverse topological order, so every exit's extremes are known when a component
+is reached; inside a component the transforms to a root compose into loops, and
+a loop that translates (or two different reflections) makes the extremes
+unbounded.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .keys import code_cell, unpack_codes
+
+__all__ = ["reachable_extremes", "own_extremes"]
+
+
+@njit(cache=True)
+def _unpack_label(label):
+    return (label >> 16) & 1, ((label >> 8) & 0xFF) - 128, (label & 0xFF) - 128
+
+
+@njit(cache=True)
+def _compose(m1, dc1, dh1, m2, dc2, dh2):
+    return m1 ^ m2, (-dc2 if m1 else dc2) + dc1, dh2 + dh1
+
+
+@njit(cache=True)
+def _inverse(m, dc, dh):
+    return (1, dc, -dh) if m else (0, -dc, -dh)
+
+
+@njit(cache=True)
+def _moved(e, m, dc, dh, out):
+    lo, hi, top, hpc, hmc = e[0], e[1], e[2], e[3], e[4]
+    if m:
+        lo, hi, hpc, hmc = -hi, -lo, hmc, hpc
+    out[0], out[1], out[2], out[3], out[4] = lo + dc, hi + dc, top + dh, hpc + dh + dc, hmc + dh - dc
+
+
+@njit(cache=True)
+def _join(total, e):
+    total[0] = min(total[0], e[0])
+    total[1] = max(total[1], e[1])
+    total[2] = max(total[2], e[2])
+    total[3] = min(total[3], e[3])
+    total[4] = min(total[4], e[4])
+
+
+@njit(cache=True)
+def own_extremes(lay, keys):
+    """``(min c, max c, max h, min h+c, min h-c)`` of every state's own vertices."""
+    n = lay[0]
+    out = np.zeros((len(keys), 5), dtype=np.int64)
+    codes = np.zeros(n, dtype=np.int64)
+    for i in range(len(keys)):
+        unpack_codes(lay, keys[i], codes)
+        for r in range(n):
+            c, h, _ = code_cell(lay, codes[r])
+            if r == 0:
+                out[i, 0], out[i, 1], out[i, 2], out[i, 3], out[i, 4] = c, c, h, h + c, h - c
+            else:
+                out[i, 0] = min(out[i, 0], c)
+                out[i, 1] = max(out[i, 1], c)
+                out[i, 2] = max(out[i, 2], h)
+                out[i, 3] = min(out[i, 3], h + c)
+                out[i, 4] = min(out[i, 4], h - c)
+    return out
+
+
+@njit(cache=True)
+def reachable_extremes(indptr, indices, labels, own, comp, order, start):
+    """The reachable extremes of every state in its own coordinates, and whether they are
+    unbounded (a drifting cycle is reachable)."""
+    n = len(indptr) - 1
+    result = np.zeros((n, 5), dtype=np.int64)
+    unbounded = np.zeros(n, dtype=np.uint8)
+    tm = np.zeros(n, dtype=np.int64)
+    tdc = np.zeros(n, dtype=np.int64)
+    tdh = np.zeros(n, dtype=np.int64)
+    seen = np.zeros(n, dtype=np.uint8)
+    queue = np.empty(n, dtype=np.int64)
+    total = np.zeros(5, dtype=np.int64)
+    moved = np.zeros(5, dtype=np.int64)
+    for k in range(len(start) - 1):
+        lo, hi = start[k], start[k + 1]
+        root = order[lo]
+        tm[root], tdc[root], tdh[root] = 0, 0, 0
+        seen[root] = 1
+        queue[0] = root
+        qh, qt = 0, 1
+        while qh < qt:
+            u = queue[qh]
+            qh += 1
+            for e in range(indptr[u], indptr[u + 1]):
+                v = indices[e]
+                if comp[v] == k and not seen[v]:
+                    m, dc, dh = _unpack_label(labels[e])
+                    tm[v], tdc[v], tdh[v] = _compose(tm[u], tdc[u], tdh[u], m, dc, dh)
+                    seen[v] = 1
+                    queue[qt] = v
+                    qt += 1
+        for j in range(5):
+            total[j] = own[root, j]
+        bounded = True
+        reflection = False
+        reflection_dc = 0
+        for q in range(lo, hi):
+            u = order[q]
+            _moved(own[u], tm[u], tdc[u], tdh[u], moved)
+            _join(total, moved)
+            for e in range(indptr[u], indptr[u + 1]):
+                v = indices[e]
+                m, dc, dh = _unpack_label(labels[e])
+                m, dc, dh = _compose(tm[u], tdc[u], tdh[u], m, dc, dh)
+                if comp[v] == k:
+                    im, idc, idh = _inverse(tm[v], tdc[v], tdh[v])
+                    lm, ldc, ldh = _compose(m, dc, dh, im, idc, idh)
+                    if lm == 0 and ldc == 0 and ldh == 0:
+                        continue
+                    if ldh != 0 or (lm == 0 and ldc != 0):
+                        bounded = False
+                    elif reflection and ldc != reflection_dc:
+                        bounded = False
+                    else:
+                        reflection, reflection_dc = True, ldc
+                elif unbounded[v]:
+                    bounded = False
+                else:
+                    _moved(result[v], m, dc, dh, moved)
+                    _join(total, moved)
+        if bounded and reflection:
+            _moved(total, 1, reflection_dc, 0, moved)
+            _join(total, moved)
+        for q in range(lo, hi):
+            u = order[q]
+            seen[u] = 0
+            if not bounded:
+                unbounded[u] = 1
+                continue
+            im, idc, idh = _inverse(tm[u], tdc[u], tdh[u])
+            _moved(total, im, idc, idh, moved)
+            for j in range(5):
+                result[u, j] = moved[j]
+    return result, unbounded

@@ -1,0 +1,148 @@
+"""A compiled graph seen through the python engine's :class:`verifier.explore.Graph` interface.
+
+Traces, shortest escapes from the polygon, fair-cycle searches and worst-case
+witnesses touch a handful of states; they are built by the same python code for
+both engines, over this view of a :class:`verifier.engine.search.CompiledGraph`:
+``states[i]`` decodes key ``i`` into the python state, ``edges[i]`` asks the python
+model for the rounds of state ``i`` (labels ``(action, transform)``) and pairs them
+with the compiled successor indices, which the two engines number alike (checked
+on every state looked at), and ``index[state]`` encodes a state and looks it up.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from .keys import decode_key, encode_groups
+from .rounds import EXPANDED
+
+__all__ = ["LazyGraph", "EngineMismatch"]
+
+
+class EngineMismatch(AssertionError):
+    """The compiled and the python engine disagree about a state's rounds: a bug."""
+
+
+class _States(Sequence):
+    def __init__(self, graph):
+        self._graph = graph
+
+    def __len__(self):
+        return self._graph.compiled.states
+
+    def __getitem__(self, i):
+        return self._graph.state(int(i))
+
+
+class _Edges(Sequence):
+    def __init__(self, graph):
+        self._graph = graph
+
+    def __len__(self):
+        return self._graph.compiled.states
+
+    def __getitem__(self, i):
+        return self._graph.edges_of(int(i))
+
+
+class _Parents(Sequence):
+    def __init__(self, graph):
+        self._graph = graph
+
+    def __len__(self):
+        return self._graph.compiled.states
+
+    def __getitem__(self, i):
+        g = self._graph.compiled
+        k = int(g.parent[i])
+        if k < 0:
+            return None
+        j, label = self._graph.edges_of(k)[int(g.parent_edge[i])]
+        if j != i:
+            raise EngineMismatch(f"the BFS-tree edge of state {i} leads to state {j}")
+        return (k, label)
+
+
+class _Index(Mapping):
+    def __init__(self, graph):
+        self._graph = graph
+
+    def __getitem__(self, state):
+        key, _ = encode_groups(self._graph.compiled.lay, state, self._graph.mirror)
+        j = self._graph.compiled.find(key)
+        if j < 0:
+            raise KeyError(state)
+        return j
+
+    def __contains__(self, state):
+        try:
+            self[state]
+        except (KeyError, ValueError):
+            return False
+        return True
+
+    def __iter__(self):
+        return (self._graph.state(i) for i in range(len(self)))
+
+    def __len__(self):
+        return self._graph.compiled.states
+
+
+class LazyGraph:
+    """The python interface (``states``, ``edges``, ``parent``, ``depth``, ``expanded``,
+    ``initial``, ``index``, ``transitions``) over a compiled graph of ``model``'s rounds.
+
+    ``model`` is the python model whose ``successors`` the compiled search mirrors (an
+    :class:`verifier.ssync.SsyncModel`, :class:`verifier.fsync.FsyncModel` or
+    :class:`verifier.epochs.EpochModel`); ``mirror`` whether keys are reduced by mirror.
+    """
+
+    def __init__(self, compiled, model, mirror: bool):
+        self.compiled = compiled
+        self.model = model
+        self.mirror = mirror
+        self._states: dict[int, tuple] = {}
+        self._edges: dict[int, list] = {}
+        self.states = _States(self)
+        self.edges = _Edges(self)
+        self.parent = _Parents(self)
+        self.index = _Index(self)
+        self.depth = compiled.depth
+        self.expanded = (compiled.flags & EXPANDED) > 0
+        self.initial = list(dict.fromkeys(compiled.initial.tolist()))
+
+    @property
+    def transitions(self) -> int:
+        return self.compiled.transitions
+
+    def state(self, i: int):
+        s = self._states.get(i)
+        if s is None:
+            s = self._states[i] = decode_key(self.compiled.lay, self.compiled.keys[i])
+        return s
+
+    def edges_of(self, i: int) -> list:
+        out = self._edges.get(i)
+        if out is not None:
+            return out
+        g = self.compiled
+        targets = g.indices[g.indptr[i]:g.indptr[i + 1]].tolist()
+        if not self.expanded[i]:
+            out = []
+        else:
+            rounds = self.model.successors(self.state(i))
+            if len(rounds) != len(targets):
+                raise EngineMismatch(f"state {i}: {len(rounds)} rounds in python, {len(targets)} compiled")
+            out = []
+            for (label, nxt), j in zip(rounds, targets):
+                if self.state(j) != nxt:
+                    raise EngineMismatch(f"state {i}: a round leads to different states in the two engines")
+                out.append((j, label))
+        self._edges[i] = out
+        return out
+
+    def members(self, indices: np.ndarray) -> set:
+        """The python states of a set of indices."""
+        return {self.state(int(i)) for i in indices}

@@ -1,0 +1,53 @@
+"""The compiled form of one model: a python scheduler model's rule table as small integer
+arrays per frame, and the key layouts of its states and epoch states."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..configuration import FRAME_NAMES
+from ..grid import S, STAY, frame_view
+from ..rules import is_extreme
+from .keys import Layout, layout
+from .rounds import EPOCHS, FSYNC, SSYNC
+
+__all__ = ["Tables", "tables_of", "MODES"]
+
+MODES = {"ssync": SSYNC, "fsync": FSYNC}
+
+
+class Tables(NamedTuple):
+    """``gmove[f, v]``: the global move of a robot with frame ``f`` seeing global view ``v``;
+    ``l3bad``/``l6``: whether that robot breaks Lemma 3 (not extreme in its own view and
+    moving) or Lemma 6 (moving to its own S) when it is on an edge (lowest on it, for L6)."""
+
+    gmove: np.ndarray
+    l3bad: np.ndarray
+    l6: np.ndarray
+    frame_bits: int
+    mode: int
+    mirror: bool
+
+    def layout(self, n: int) -> Layout:
+        return layout(n, self.frame_bits)
+
+    def epoch_layout(self, n: int) -> Layout:
+        return layout(n, self.frame_bits + 1)
+
+
+def tables_of(model) -> Tables:
+    """The arrays of a :class:`verifier.ssync.SsyncModel` (or its FSYNC subclass)."""
+    frames = len(FRAME_NAMES)
+    gmove = np.array(model.global_move, dtype=np.int64)
+    l3bad = np.zeros((frames, 64), dtype=np.uint8)
+    l6 = np.zeros((frames, 64), dtype=np.uint8)
+    for f in range(frames):
+        for v in range(64):
+            local = frame_view(FRAME_NAMES[f], v)
+            move = model.table.moves[local]
+            l3bad[f, v] = not is_extreme(local) and move != STAY
+            l6[f, v] = move == S
+    used = max(model.frames) if model.frames_explicit else 0
+    return Tables(gmove, l3bad, l6, int(used).bit_length(), MODES[model.scheduler], model.mirror)

@@ -1,0 +1,416 @@
+"""One state's rounds and checks, compiled: the kernels behind :mod:`verifier.engine.search`.
+
+A state is decoded from its key into *groups* of interchangeable robots
+``(c, h, attr, count)`` in the order of :mod:`verifier.configuration`, and its
+rounds are generated in the order of the python models, so both engines number
+states and edges alike:
+
+- ``SSYNC`` (:class:`verifier.ssync.SsyncModel`): how many robots of each group
+  whose move is not ``stay`` move, as ``itertools.product`` lists the counts (the
+  last mover fastest), all zero left out (a stutter);
+- ``FSYNC`` (:class:`verifier.fsync.FsyncModel`): the one round that activates
+  everybody, if anybody moves;
+- ``EPOCHS`` (:class:`verifier.epochs.EpochModel`): the reduced epoch graph, the
+  activated flag being bit 0 of ``attr`` (``attr = 2 * frame + flag``); the
+  not-yet-activated robots of a vertex move first, idle robots are activated for
+  free, and a round that activates everybody ends the epoch (flags cleared).
+
+The checks of SPEC §7 that one state or one round decides are evaluated here,
+from the same definitions as :mod:`verifier.properties` (each flag below names
+the lemma): the state's flags, and for the step properties the first round
+(edge ordinal) that breaks each.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .keys import canonical_key, code_cell, unpack_codes
+
+__all__ = ["SSYNC", "FSYNC", "EPOCHS", "FLAG_NAMES", "STEP_NAMES", "Scratch", "MAX_ROUNDS"]
+
+SSYNC, FSYNC, EPOCHS = 0, 1, 2
+
+# State flags (uint16 per state).
+EXPANDED = 1        # connected (SPEC §7: only such states are expanded); epochs: not gathered
+GATHERED = 2        # all robots on one vertex (SPEC §6)
+DEADLOCK = 4        # P3 (Theorem 2): not gathered and no robot moves
+GATHERED_MOVES = 8  # P3: a robot moves away from a gathered configuration
+NO_DESCENT = 16     # L2 (Lemma 2): a move goes up, or a robot on H_t does not go down
+EDGE_MOVES = 32     # L3 (Lemma 3): a non-extreme robot on e_l or e_r moves
+LOWEST_TO_V1 = 64   # L6 (Lemma 6): the lowest robot on e_l or e_r moves to its v1 (S)
+FLAG_NAMES = {"expanded": EXPANDED, "gathered": GATHERED, "deadlock": DEADLOCK,
+              "gathered-moves": GATHERED_MOVES, "no-descent": NO_DESCENT, "edge-moves": EDGE_MOVES,
+              "lowest-to-v1": LOWEST_TO_V1}
+#: The step checks, in the order of the per-state first-edge columns.
+STEP_NAMES = ("lost-neighbour", "depth-increase", "width-increase")  # P1e, L4, L5
+
+#: No state has more rounds than this (edge ordinals are stored as uint16).
+MAX_ROUNDS = 65535
+
+STAY = 6
+_DC = np.array([0, 1, 1, 0, -1, -1, 0], dtype=np.int64)
+_DH = np.array([2, 1, -1, -2, -1, 1, 0], dtype=np.int64)
+
+
+class Scratch:
+    """Per-thread work arrays for one layout (allocated once, reused for every state)."""
+
+    def __init__(self, lay):
+        n = lay.n
+        self.ints = np.zeros((20, n), dtype=np.int64)
+        self.occ = np.zeros((lay.rows + 4) * (2 * lay.coff + 5), dtype=np.uint8)
+        self.key = np.zeros(lay.words, dtype=np.uint64)
+
+
+@njit(cache=True, inline='always')
+def _distance(c1, h1, c2, h2):
+    dc = abs(c1 - c2)
+    dh = abs(h1 - h2)
+    extra = (dh - dc) // 2
+    return dc + (extra if extra > 0 else 0)
+
+
+@njit(cache=True)
+def _groups(lay, key, codes, gc, gh, ga, gk):
+    """Decode a key into groups; returns their number."""
+    unpack_codes(lay, key, codes)
+    n = lay[0]
+    g = -1
+    previous = -1
+    for i in range(n):
+        if codes[i] != previous:
+            g += 1
+            c, h, a = code_cell(lay, codes[i])
+            gc[g], gh[g], ga[g], gk[g] = c, h, a, 0
+            previous = codes[i]
+        gk[g] += 1
+    return g + 1
+
+
+@njit(cache=True)
+def _views(lay, ng, gc, gh, occ, views, stack_c, stack_h):
+    """Each group's global view; returns (number of vertices, connected)."""
+    width = 2 * lay[2] + 5
+    base = lay[2] + 2
+    for g in range(ng):
+        occ[(gh[g] + 2) * width + gc[g] + base] = 1
+    for g in range(ng):
+        v = 0
+        for d in range(6):
+            if occ[(gh[g] + _DH[d] + 2) * width + gc[g] + _DC[d] + base]:
+                v |= 1 << d
+        views[g] = v
+    # Connectivity of the visibility graph over distinct vertices (SPEC §4), marks = 2.
+    vertices = 0
+    for g in range(ng):
+        if g == 0 or gc[g] != gc[g - 1] or gh[g] != gh[g - 1]:
+            vertices += 1
+    stack_c[0], stack_h[0] = gc[0], gh[0]
+    occ[(gh[0] + 2) * width + gc[0] + base] = 2
+    top = 1
+    seen = 1
+    while top:
+        top -= 1
+        c, h = stack_c[top], stack_h[top]
+        for d in range(6):
+            i = (h + _DH[d] + 2) * width + c + _DC[d] + base
+            if occ[i] == 1:
+                occ[i] = 2
+                stack_c[top], stack_h[top] = c + _DC[d], h + _DH[d]
+                top += 1
+                seen += 1
+    for g in range(ng):
+        occ[(gh[g] + 2) * width + gc[g] + base] = 0
+    return vertices, seen == vertices
+
+
+@njit(cache=True)
+def _state_flags(ng, gc, gh, ga, views, moves, frame_shift, l3bad, l6, vertices, connected):
+    """The flags of one state from its groups, views and global moves."""
+    flags = 0
+    if vertices == 1:
+        flags |= GATHERED
+    if not connected:
+        return flags
+    flags |= EXPANDED
+    any_move = False
+    top = gh[0]
+    left, right = gc[0], gc[0]
+    for g in range(ng):
+        if moves[g] != STAY:
+            any_move = True
+        top = max(top, gh[g])
+        left = min(left, gc[g])
+        right = max(right, gc[g])
+    if vertices > 1 and not any_move:
+        flags |= DEADLOCK
+    if vertices == 1 and any_move:
+        flags |= GATHERED_MOVES
+    for g in range(ng):
+        if _DH[moves[g]] > 0 or (vertices > 1 and gh[g] == top and _DH[moves[g]] >= 0):
+            flags |= NO_DESCENT
+        f = ga[g] >> frame_shift
+        if (gc[g] == left or gc[g] == right) and l3bad[f, views[g]]:
+            flags |= EDGE_MOVES
+    for side in range(2):
+        edge = left if side == 0 else right
+        lowest = 1 << 30
+        for g in range(ng):
+            if gc[g] == edge and gh[g] < lowest:
+                lowest = gh[g]
+        for g in range(ng):
+            if gc[g] == edge and gh[g] == lowest and l6[ga[g] >> frame_shift, views[g]]:
+                flags |= LOWEST_TO_V1
+    return flags
+
+
+@njit(cache=True)
+def _bounds(n, cs, hs):
+    """``(e_l, e_r, H_t, lowest h on e_l, lowest h on e_r)`` of robots."""
+    left, right, top = cs[0], cs[0], hs[0]
+    for i in range(n):
+        left = min(left, cs[i])
+        right = max(right, cs[i])
+        top = max(top, hs[i])
+    low_l, low_r = 1 << 30, 1 << 30
+    for i in range(n):
+        if cs[i] == left:
+            low_l = min(low_l, hs[i])
+        if cs[i] == right:
+            low_r = min(low_r, hs[i])
+    return left, right, top, low_l, low_r
+
+
+@njit(cache=True)
+def _near(ng, gc, gh, near_start, near):
+    """For each group the groups within one hop of it, itself included (flat lists)."""
+    k = 0
+    for i in range(ng):
+        near_start[i] = k
+        for j in range(ng):
+            if _distance(gc[i], gh[i], gc[j], gh[j]) <= 1:
+                near[k] = j
+                k += 1
+    near_start[ng] = k
+
+
+@njit(cache=True)
+def _lost_neighbour(ng, gc, gh, gk, moves, act, near_start, near):
+    """P1e (proof of Lemma 1): a robot that moved ends more than one hop from a robot that
+    was within one hop of it (robots on its vertex included)."""
+    for i in range(ng):
+        if act[i] == 0 or moves[i] == STAY:
+            continue
+        dc, dh = gc[i] + _DC[moves[i]], gh[i] + _DH[moves[i]]
+        for q in range(near_start[i], near_start[i + 1]):
+            j = near[q]
+            if act[j] < gk[j] and _distance(dc, dh, gc[j], gh[j]) > 1:
+                return True
+            if act[j] > 0 and _distance(dc, dh, gc[j] + _DC[moves[j]], gh[j] + _DH[moves[j]]) > 1:
+                return True
+    return False
+
+
+@njit(cache=True)
+def _after(ng, gc, gh, ga, gk, moves, act, cs, hs, attrs):
+    """The robots after a round in which ``act[g]`` robots of group ``g`` move."""
+    r = 0
+    for g in range(ng):
+        for x in range(gk[g]):
+            moved = x < act[g]
+            cs[r] = gc[g] + (_DC[moves[g]] if moved else 0)
+            hs[r] = gh[g] + (_DH[moves[g]] if moved else 0)
+            attrs[r] = ga[g]
+            r += 1
+
+
+@njit(cache=True)
+def round_bound(lay, key, mode, gmove, frame_shift, ints, occ):
+    """Flags of a state and an upper bound on its number of rounds (0 if not expanded)."""
+    codes, gc, gh, ga, gk, views, moves = ints[0], ints[1], ints[2], ints[3], ints[4], ints[5], ints[6]
+    ng = _groups(lay, key, codes, gc, gh, ga, gk)
+    vertices, connected = _views(lay, ng, gc, gh, occ, views, ints[16], ints[17])
+    if mode == EPOCHS:
+        if vertices == 1:
+            return GATHERED, 0
+        bound = 1
+        # Cells (vertex, frame) hold at most two groups (not activated / activated).
+        g = 0
+        while g < ng:
+            k = gk[g]
+            e = g + 1
+            if e < ng and gc[e] == gc[g] and gh[e] == gh[g] and (ga[e] >> 1) == (ga[g] >> 1):
+                k += gk[e]
+                e += 1
+            if gmove[ga[g] >> 1, views[g]] != STAY:
+                bound *= k + 1
+            g = e
+        return EXPANDED, bound
+    if not connected:
+        return (GATHERED if vertices == 1 else 0), 0
+    bound = 1
+    any_move = False
+    for g in range(ng):
+        moves[g] = gmove[ga[g] >> frame_shift, views[g]]
+        if moves[g] != STAY:
+            any_move = True
+            bound *= gk[g] + 1
+    if mode == FSYNC:
+        bound = 1 if any_move else 0
+    else:
+        bound -= 1
+    return EXPANDED | (GATHERED if vertices == 1 else 0), bound
+
+
+@njit(cache=True)
+def state_rounds(lay, key, mode, mirror, gmove, frame_shift, l3bad, l6, ints, occ, tmp_key,
+                 near_buffer, out_keys, out_labels, base, bad_edge):
+    """Write the rounds of one state: successor keys into ``out_keys[base:]``, labels into
+    ``out_labels[base:]``; returns ``(number of rounds, flags)``.
+
+    Labels: ``SSYNC``/``FSYNC``, the transform from the successor's canonical
+    coordinates to this state's, packed as ``mirrored << 16 | (dc + 128) << 8 |
+    (dh + 128)``; ``EPOCHS``, 1 if the round ends the epoch. ``bad_edge[k]`` gets the
+    ordinal of the first round breaking step check ``k`` (:data:`STEP_NAMES`), or -1.
+    A successor outside the layout's bounds is reported as ``(-1, flags)``.
+    """
+    codes, gc, gh, ga, gk, views, moves = ints[0], ints[1], ints[2], ints[3], ints[4], ints[5], ints[6]
+    act, cs, hs, attrs, spare, movers = ints[7], ints[8], ints[9], ints[10], ints[11], ints[12]
+    n = lay[0]
+    ng = _groups(lay, key, codes, gc, gh, ga, gk)
+    vertices, connected = _views(lay, ng, gc, gh, occ, views, ints[16], ints[17])
+    for k in range(3):
+        bad_edge[k] = -1
+    if mode == EPOCHS:
+        return _epoch_rounds(lay, key, mirror, gmove, ints, ng, gc, gh, ga, gk, views, vertices,
+                             tmp_key, out_keys, out_labels, base)
+    for g in range(ng):
+        moves[g] = gmove[ga[g] >> frame_shift, views[g]]
+    flags = _state_flags(ng, gc, gh, ga, views, moves, frame_shift, l3bad, l6, vertices, connected)
+    if not connected:
+        return 0, flags
+    left0, right0, top0, low_l0, low_r0 = _bounds(ng, gc, gh)
+    near_start, near = ints[18], near_buffer
+    _near(ng, gc, gh, near_start, near)
+    nm = 0
+    for g in range(ng):
+        act[g] = 0
+        if moves[g] != STAY:
+            movers[nm] = g
+            nm += 1
+    if nm == 0:
+        return 0, flags
+    if mode == FSYNC:
+        for g in range(ng):
+            act[g] = gk[g]
+    count = 0
+    while True:
+        if mode == SSYNC:
+            # Next mixed-radix count, the last mover fastest (itertools.product order).
+            i = nm - 1
+            while i >= 0 and act[movers[i]] == gk[movers[i]]:
+                act[movers[i]] = 0
+                i -= 1
+            if i < 0:
+                break
+            act[movers[i]] += 1
+        _after(ng, gc, gh, ga, gk, moves, act, cs, hs, attrs)
+        m, dc, dh = canonical_key(lay, cs, hs, attrs, mirror, codes, spare, tmp_key)
+        if dh == -(1 << 20):
+            return -1, flags
+        for w in range(lay[7]):
+            out_keys[base + count, w] = tmp_key[w]
+        out_labels[base + count] = (m << 16) | ((dc + 128) << 8) | (dh + 128)
+        if bad_edge[0] < 0 and _lost_neighbour(ng, gc, gh, gk, moves, act, near_start, near):
+            bad_edge[0] = count
+        if bad_edge[1] < 0 or bad_edge[2] < 0:
+            left1, right1, top1, low_l1, low_r1 = _bounds(n, cs, hs)
+            deeper = ((left0 == left1 and top1 - low_l1 > top0 - low_l0)
+                      or (right0 == right1 and top1 - low_r1 > top0 - low_r0))
+            if bad_edge[1] < 0 and deeper:
+                bad_edge[1] = count
+            if bad_edge[2] < 0 and right1 - left1 > right0 - left0:
+                bad_edge[2] = count
+        count += 1
+        if mode == FSYNC:
+            break
+    return count, flags
+
+
+@njit(cache=True)
+def _epoch_rounds(lay, key, mirror, gmove, ints, ng, gc, gh, ga, gk, views, vertices,
+                  tmp_key, out_keys, out_labels, base):
+    """The rounds of an epoch state (:class:`verifier.epochs.EpochModel.successors`)."""
+    if vertices == 1:
+        return 0, GATHERED
+    codes, cs, hs, attrs, spare = ints[0], ints[8], ints[9], ints[10], ints[11]
+    # Cells: (c, h, frame) with fresh (flag 0) and done (flag 1) counts, in group order.
+    cc, ch, cf, fresh, done, cmove = ints[12], ints[13], ints[14], ints[15], ints[7], ints[6]
+    nc = 0
+    for g in range(ng):
+        f = ga[g] >> 1
+        if nc == 0 or cc[nc - 1] != gc[g] or ch[nc - 1] != gh[g] or cf[nc - 1] != f:
+            cc[nc], ch[nc], cf[nc], fresh[nc], done[nc] = gc[g], gh[g], f, 0, 0
+            cmove[nc] = gmove[f, views[g]]
+            nc += 1
+        if ga[g] & 1:
+            done[nc - 1] += gk[g]
+        else:
+            fresh[nc - 1] += gk[g]
+    x = views  # robots of each cell that move; the views are no longer needed
+
+    for i in range(nc):
+        x[i] = 0
+    n = lay[0]
+    count = 0
+    first = True
+    while True:
+        if not first:
+            i = nc - 1
+            while i >= 0 and (cmove[i] == STAY or x[i] == fresh[i] + done[i]):
+                x[i] = 0
+                i -= 1
+            if i < 0:
+                break
+            x[i] += 1
+        first = False
+        full = True
+        r = 0
+        for i in range(nc):
+            if cmove[i] == STAY:
+                for _ in range(fresh[i] + done[i]):
+                    cs[r], hs[r], attrs[r] = cc[i], ch[i], 2 * cf[i] + 1
+                    r += 1
+                continue
+            j = min(x[i], fresh[i])
+            if fresh[i] != j:
+                full = False
+            for _ in range(x[i]):
+                cs[r], hs[r], attrs[r] = cc[i] + _DC[cmove[i]], ch[i] + _DH[cmove[i]], 2 * cf[i] + 1
+                r += 1
+            for _ in range(fresh[i] - j):
+                cs[r], hs[r], attrs[r] = cc[i], ch[i], 2 * cf[i]
+                r += 1
+            for _ in range(done[i] - (x[i] - j)):
+                cs[r], hs[r], attrs[r] = cc[i], ch[i], 2 * cf[i] + 1
+                r += 1
+        if full:
+            for q in range(n):
+                attrs[q] &= ~1
+        m, dc, dh = canonical_key(lay, cs, hs, attrs, mirror, codes, spare, tmp_key)
+        if dh == -(1 << 20):
+            return -1, EXPANDED
+        if not full:
+            same = True
+            for w in range(lay[7]):
+                if tmp_key[w] != key[w]:
+                    same = False
+            if same:
+                continue  # a stutter that changes nothing
+        for w in range(lay[7]):
+            out_keys[base + count, w] = tmp_key[w]
+        out_labels[base + count] = 1 if full else 0
+        count += 1
+    return count, EXPANDED

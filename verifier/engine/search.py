@@ -1,0 +1,312 @@
+"""Breadth-first search over integer keys: an open-addressing hash table in numpy arrays,
+successors in parallel, states numbered in the order of :func:`verifier.explore.explore`.
+
+The search runs in chunks of states. For each chunk, numba threads compute every
+state's flags and rounds (:mod:`verifier.engine.rounds`) into a buffer at offsets
+fixed by a prefix sum and look every successor up in the table (read-only), then
+one thread walks the chunk in state order, inserting the successors not yet
+known. New states therefore get the indices a sequential breadth-first search
+gives them, whatever the number of threads, and ``--jobs`` cannot change a
+result. Between chunks the Python driver grows the arrays, checks the limits
+(``--max-states``, ``--max-memory``) and lets a KeyboardInterrupt through.
+
+Memory: a state costs ``8 * words`` bytes of key, 4 of parent, 2 of parent edge
+ordinal, 4 of depth, 2 of flags, 8 of CSR offset and about 8 of hash table
+(load at most 1/2, int32 slots); a transition costs 4 bytes of successor index
+and 4 (SSYNC, FSYNC: the transform) or 1 (epoch graph: the boundary flag) of label.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+from numba import njit, prange
+
+from ..explore import Limits, SearchLimit
+from .keys import hash_key
+from .rounds import EPOCHS, MAX_ROUNDS, round_bound, state_rounds
+
+__all__ = ["CompiledGraph", "search", "lookup"]
+
+CHUNK = 1 << 16
+
+
+@dataclass
+class CompiledGraph:
+    """The reachable graph of one search, trimmed to size.
+
+    ``keys[i]`` is state ``i``; its successors are ``indices[indptr[i]:indptr[i+1]]``
+    with ``labels`` alike; ``parent[i]`` (-1 for an initial state) and
+    ``parent_edge[i]`` (the ordinal of the BFS-tree edge among the parent's rounds)
+    give shortest paths; ``flags`` are :mod:`verifier.engine.rounds`' state flags;
+    ``bad_edges[k]`` is ``(state, ordinal)`` of the first round breaking step check
+    ``k`` in state order, or ``(-1, -1)``.
+    """
+
+    lay: object
+    keys: np.ndarray
+    table: np.ndarray
+    parent: np.ndarray
+    parent_edge: np.ndarray
+    depth: np.ndarray
+    flags: np.ndarray
+    indptr: np.ndarray
+    indices: np.ndarray
+    labels: np.ndarray
+    initial: np.ndarray
+    bad_edges: np.ndarray
+
+    @property
+    def states(self) -> int:
+        return len(self.parent)
+
+    @property
+    def transitions(self) -> int:
+        return int(self.indptr[-1])
+
+    def find(self, key) -> int:
+        """The index of a key, or -1."""
+        return int(lookup(self.table, self.keys, np.asarray(key, dtype=np.uint64), self.lay.words))
+
+    def nbytes(self) -> int:
+        return sum(a.nbytes for a in (self.keys, self.table, self.parent, self.parent_edge, self.depth,
+                                      self.flags, self.indptr, self.indices, self.labels))
+
+
+@njit(cache=True)
+def lookup(table, keys, key, words):
+    mask = len(table) - 1
+    slot = hash_key(key, words) & np.uint64(mask)
+    while True:
+        j = table[slot]
+        if j < 0:
+            return -1
+        same = True
+        for w in range(words):
+            if keys[j, w] != key[w]:
+                same = False
+                break
+        if same:
+            return j
+        slot = (slot + np.uint64(1)) & np.uint64(mask)
+
+
+@njit(cache=True)
+def _insert(table, keys, count, key, words):
+    """Index of ``key``, adding it as state ``count`` if new; returns (index, added)."""
+    mask = len(table) - 1
+    slot = hash_key(key, words) & np.uint64(mask)
+    while True:
+        j = table[slot]
+        if j < 0:
+            for w in range(words):
+                keys[count, w] = key[w]
+            table[slot] = count
+            return count, True
+        same = True
+        for w in range(words):
+            if keys[j, w] != key[w]:
+                same = False
+                break
+        if same:
+            return j, False
+        slot = (slot + np.uint64(1)) & np.uint64(mask)
+
+
+@njit(cache=True)
+def _rehash(keys, count, size, words):
+    table = np.full(size, -1, dtype=np.int32)
+    mask = size - 1
+    for j in range(count):
+        slot = hash_key(keys[j], words) & np.uint64(mask)
+        while table[slot] >= 0:
+            slot = (slot + np.uint64(1)) & np.uint64(mask)
+        table[slot] = j
+    return table
+
+
+@njit(cache=True)
+def _add_initial(table, keys, count, init, words, parent, parent_edge, depth, out):
+    """Insert the initial keys in order; ``out`` gets each one's index. Returns the new count."""
+    for i in range(len(init)):
+        j, added = _insert(table, keys, count, init[i], words)
+        if added:
+            parent[count] = -1
+            parent_edge[count] = 0
+            depth[count] = 0
+            count += 1
+        out[i] = j
+    return count
+
+
+@njit(cache=True)
+def _blocks(start, stop, parts):
+    size = max(1, -(-(stop - start) // parts))
+    return size, -(-(stop - start) // size)
+
+
+@njit(cache=True, parallel=True)
+def _bounds_pass(lay, keys, start, stop, mode, gmove, frame_shift, bound):
+    """Upper bounds on the rounds of states ``start..stop`` (0 for states not expanded)."""
+    size, nblocks = _blocks(start, stop, 64)
+    n = lay[0]
+    for b in prange(nblocks):
+        ints = np.zeros((20, max(n + 1, 2)), dtype=np.int64)
+        occ = np.zeros((lay[4] + 4) * (2 * lay[2] + 5), dtype=np.uint8)
+        for i in range(start + b * size, min(stop, start + (b + 1) * size)):
+            _, bound[i - start] = round_bound(lay, keys[i], mode, gmove, frame_shift, ints, occ)
+
+
+@njit(cache=True, parallel=True)
+def _rounds_pass(lay, keys, table, start, stop, mode, mirror, gmove, frame_shift, l3bad, l6,
+                 offsets, out_keys, out_labels, found, counts, flags, bad):
+    """Every round of states ``start..stop`` into the buffers, successors looked up."""
+    size, nblocks = _blocks(start, stop, 64)
+    n = lay[0]
+    words = lay[7]
+    for b in prange(nblocks):
+        ints = np.zeros((20, max(n + 1, 2)), dtype=np.int64)
+        occ = np.zeros((lay[4] + 4) * (2 * lay[2] + 5), dtype=np.uint8)
+        tmp = np.zeros(words, dtype=np.uint64)
+        near = np.zeros(max(n, 1) * max(n, 1), dtype=np.int64)
+        bad_edge = np.zeros(3, dtype=np.int64)
+        for i in range(start + b * size, min(stop, start + (b + 1) * size)):
+            s = i - start
+            base = offsets[s]
+            count, f = state_rounds(lay, keys[i], mode, mirror, gmove, frame_shift, l3bad, l6,  ints, occ,
+                                    tmp, near, out_keys, out_labels, base, bad_edge)
+            counts[s] = count
+            flags[s] = f
+            for k in range(3):
+                bad[s, k] = bad_edge[k]
+            for e in range(base, base + max(count, 0)):
+                found[e] = lookup(table, keys, out_keys[e], words)
+
+
+@njit(cache=True)
+def _insert_pass(lay, keys, table, count, start, stop, offsets, out_keys, out_labels, found, counts,
+                 flags_in, bad, parent, parent_edge, depth, flags, indptr, indices, labels, nedges,
+                 bad_edges):
+    """Walk the chunk in state order: number new states, write the CSR rows and the first
+    round breaking each step check. Returns ``(states, edges)``."""
+    words = lay[7]
+    for i in range(start, stop):
+        s = i - start
+        flags[i] = flags_in[s]
+        indptr[i] = nedges
+        base = offsets[s]
+        for e in range(base, base + counts[s]):
+            j = found[e]
+            if j < 0:
+                j, added = _insert(table, keys, count, out_keys[e], words)
+                if added:
+                    parent[count] = i
+                    parent_edge[count] = e - base
+                    depth[count] = depth[i] + 1
+                    count += 1
+            indices[nedges] = j
+            labels[nedges] = out_labels[e]
+            nedges += 1
+        for k in range(3):
+            if bad_edges[k, 0] < 0 and bad[s, k] >= 0:
+                bad_edges[k, 0] = i
+                bad_edges[k, 1] = bad[s, k]
+    indptr[stop] = nedges
+    return count, nedges
+
+
+def _grow(a: np.ndarray, size: int) -> np.ndarray:
+    if len(a) >= size:
+        return a
+    new = np.empty((max(size, 2 * len(a)),) + a.shape[1:], dtype=a.dtype)
+    new[:len(a)] = a
+    return new
+
+
+class OutOfLayout(Exception):
+    """A successor fell outside the key layout (a bug in the bounds argument)."""
+
+
+def search(lay, init_keys: np.ndarray, *, mode: int, mirror: bool, gmove, frame_shift: int = 0,
+           l3bad=None, l6=None, limits: Limits = Limits(), jobs: int = 1, progress=None) -> CompiledGraph:
+    """Breadth-first search from ``init_keys`` (an ``(m, words)`` uint64 array).
+
+    Raises
+    ------
+    SearchLimit
+        More than ``limits.max_states`` states, or the process above ``limits.max_memory``.
+    """
+    words = lay.words
+    la = lay.array
+    if l3bad is None:
+        l3bad = np.zeros_like(gmove, dtype=np.uint8)
+        l6 = np.zeros_like(gmove, dtype=np.uint8)
+    label_dtype = np.uint8 if mode == EPOCHS else np.int32
+    cap = max(1024, 2 * len(init_keys))
+    keys = np.zeros((cap, words), dtype=np.uint64)
+    parent = np.zeros(cap, dtype=np.int32)
+    parent_edge = np.zeros(cap, dtype=np.uint16)
+    depth = np.zeros(cap, dtype=np.int32)
+    flags = np.zeros(cap, dtype=np.uint16)
+    indptr = np.zeros(cap + 1, dtype=np.int64)
+    indices = np.zeros(4 * cap, dtype=np.int32)
+    labels = np.zeros(4 * cap, dtype=label_dtype)
+    table = np.full(1 << max(11, (2 * cap - 1).bit_length()), -1, dtype=np.int32)
+    initial = np.zeros(len(init_keys), dtype=np.int64)
+    count = int(_add_initial(table, keys, 0, init_keys, words, parent, parent_edge, depth, initial))
+    bad_edges = np.full((3, 2), -1, dtype=np.int64)
+    nedges = 0
+    buffers = {}
+    threads = max(1, min(jobs, numba.config.NUMBA_NUM_THREADS))
+    previous_threads = numba.get_num_threads()
+    numba.set_num_threads(threads)
+    try:
+        head = 0
+        while head < count:
+            stop = min(count, head + CHUNK)
+            m = stop - head
+            bound = np.zeros(m, dtype=np.int64)
+            _bounds_pass(la, keys, head, stop, mode, gmove, frame_shift, bound)
+            if bound.max(initial=0) > MAX_ROUNDS:
+                raise SearchLimit(f"a state has more than {MAX_ROUNDS} rounds")
+            offsets = np.zeros(m + 1, dtype=np.int64)
+            np.cumsum(bound, out=offsets[1:])
+            total = int(offsets[-1])
+            out_keys = buffers["keys"] = _grow(buffers.get("keys", np.zeros((0, words), np.uint64)), total)
+            out_labels = buffers["labels"] = _grow(buffers.get("labels", np.zeros(0, label_dtype)), total)
+            found = buffers["found"] = _grow(buffers.get("found", np.zeros(0, np.int64)), total)
+            counts = np.zeros(m, dtype=np.int64)
+            flags_in = np.zeros(m, dtype=np.uint16)
+            bad = np.zeros((m, 3), dtype=np.int64)
+            _rounds_pass(la, keys, table, head, stop, mode, mirror, gmove, frame_shift, l3bad, l6,
+                         offsets, out_keys, out_labels, found, counts, flags_in, bad)
+            if counts.min(initial=0) < 0:
+                raise OutOfLayout("a successor lies outside the key layout")
+            need = count + int(counts.sum())
+            keys = _grow(keys, need)
+            parent = _grow(parent, need)
+            parent_edge = _grow(parent_edge, need)
+            depth = _grow(depth, need)
+            flags = _grow(flags, need)
+            indptr = _grow(indptr, need + 1)
+            indices = _grow(indices, nedges + int(counts.sum()))
+            labels = _grow(labels, nedges + int(counts.sum()))
+            if 2 * need > len(table):
+                table = _rehash(keys, count, 1 << (2 * need - 1).bit_length(), words)
+            count, nedges = _insert_pass(la, keys, table, count, head, stop, offsets, out_keys, out_labels,
+                                         found, counts, flags_in, bad, parent, parent_edge, depth, flags,
+                                         indptr, indices, labels, nedges, bad_edges)
+            count, nedges = int(count), int(nedges)
+            head = stop
+            if limits.max_states is not None and count > limits.max_states:
+                raise SearchLimit(f"more than {limits.max_states} states")
+            limits.check(count)
+            if progress is not None:
+                progress(count)
+    finally:
+        numba.set_num_threads(previous_threads)
+    return CompiledGraph(lay, keys[:count].copy(), table, parent[:count].copy(), parent_edge[:count].copy(),
+                         depth[:count].copy(), flags[:count].copy(), indptr[:count + 1].copy(),
+                         indices[:nedges].copy(), labels[:nedges].copy(), initial, bad_edges)
