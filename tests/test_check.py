@@ -14,7 +14,7 @@ from verifier.grid import S, parse_view_key
 from verifier.livelock import livelock_components
 from verifier.rules import load_table, paper_table
 from verifier.ssync import SsyncModel
-from verifier.trace import replay
+from verifier.replay import replay
 
 DATA = Path(__file__).parent / "data"
 PAPER = paper_table()

@@ -7,7 +7,7 @@ import pytest
 from verifier.check import run
 from verifier.grid import S, parse_view_key
 from verifier.rules import paper_table
-from verifier.trace import ReplayError, replay
+from verifier.replay import ReplayError, replay
 
 PAPER = paper_table()
 

@@ -24,10 +24,10 @@ from typing import NamedTuple
 
 from .configuration import FRAME_NAMES, State, apply, canonical_state, vertices
 from .livelock import ProductNodes, cycle_through_boundary
-from .grid import OFFSETS, S, STAY, frame_move
+from .grid import OFFSETS, S, STAY, frame_move, view_at
 from .properties import bounds_of, distance, edge_depth_increased, width_increased
 from .rules import RuleTable, is_extreme
-from .ssync import SsyncModel, view_at
+from .ssync import SsyncModel
 from .trace import AsyncSwarm, swarm_of_state
 
 __all__ = ["AsyncModel", "IDLE"]

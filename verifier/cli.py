@@ -17,13 +17,13 @@ from .enumerate import count_with_multiplicity, fixed_configurations
 from .errors import ExitCode, InputError
 from .grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY, is_connected, mirror_packed, parse_view_key
 from .impossibility import impossibility
-from .mutants import single_view_mutants
 from .picture import LEGEND, view_picture
 from .promela import parse_configuration, promela_model
 from .properties import PROPERTY_IDS
 from .report import terminal_text, write_reports
 from .rules import is_invariant, resolve_table, table_document
-from .trace import ReplayError, load_trace, replay, trace_text
+from .replay import ReplayError, replay
+from .trace import load_trace, trace_text
 from .draw import animated_svg, trace_svg
 from .html_report import trace_html
 

@@ -52,8 +52,7 @@ from itertools import product
 
 from .configuration import apply, canonical_state, is_gathered
 from .explore import Graph, Limits, explore, strongly_connected_components
-from .grid import OFFSETS, STAY
-from .ssync import view_at
+from .grid import OFFSETS, STAY, view_at
 from .trace import swarm_of_state
 
 __all__ = ["EpochModel", "Unbounded", "epoch_values", "worst_epochs", "witness_rounds", "fsync_rounds",

@@ -16,7 +16,7 @@ from typing import Iterable, Mapping, NamedTuple
 
 __all__ = [
     "DIRECTIONS", "N", "NE", "SE", "S", "SW", "NW", "STAY", "MOVE_NAMES", "OFFSETS",
-    "neighbour", "view_of", "view_key", "parse_view_key",
+    "neighbour", "view_of", "view_at", "view_key", "parse_view_key",
     "FRAMES", "AGREEMENT_FRAMES", "frame_view", "frame_move",
     "normalise", "mirror_cells", "canonical_up_to_mirror",
     "pack", "unpack", "bit_of", "mirror_packed", "is_connected",
@@ -52,6 +52,17 @@ def view_of(cell: Cell, occupied: Iterable[Cell] | Mapping[Cell, int]) -> int:
     """
     c, h = cell
     return sum(1 << d for d, (dc, dh) in enumerate(OFFSETS[:6]) if (c + dc, h + dh) in occupied)
+
+
+def view_at(cell: tuple[int, int], occupied) -> int:
+    """The global view of a robot on ``cell`` given the set of occupied vertices."""
+    c, h = cell
+    view = 0
+    for d in range(6):
+        dc, dh = OFFSETS[d]
+        if (c + dc, h + dh) in occupied:
+            view |= 1 << d
+    return view
 
 
 def view_key(view: int) -> str:

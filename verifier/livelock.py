@@ -25,8 +25,7 @@ from collections import deque
 
 from .configuration import is_gathered
 from .explore import Graph, SearchLimit, strongly_connected_components
-from .grid import OFFSETS, STAY
-from .ssync import view_at
+from .grid import OFFSETS, STAY, view_at
 
 __all__ = ["livelock_components", "fair_cycle", "cycle_through_boundary", "ProductNodes"]
 

@@ -26,25 +26,15 @@ from typing import NamedTuple
 
 from .configuration import FRAME_INDEX, FRAME_NAMES, Group, State, apply, canonical_state, is_gathered, vertices
 from .enumerate import compositions, fixed_configurations, mirror_classes
-from .grid import (AGREEMENT_FRAMES, OFFSETS, STAY, frame_move, frame_view, is_connected, unpack)
+from .grid import (AGREEMENT_FRAMES, OFFSETS, STAY, frame_move, frame_view, is_connected, unpack, view_at)
+from .livelock import fair_cycle
 from .properties import (bounds_of, deadlocked, edge_depth_increased, edge_non_extreme_moves,
                          gathered_moves, lost_neighbour, lowest_edge_robot_moves_to_v1, neighbourhoods,
                          top_layer_not_descending, width_increased)
 from .rules import RuleTable, is_invariant
 from .trace import pick_robots, swarm_of_state
 
-__all__ = ["SsyncModel", "view_at"]
-
-
-def view_at(cell: tuple[int, int], occupied) -> int:
-    """The global view of a robot on ``cell`` given the set of occupied vertices."""
-    c, h = cell
-    view = 0
-    for d in range(6):
-        dc, dh = OFFSETS[d]
-        if (c + dc, h + dh) in occupied:
-            view |= 1 << d
-    return view
+__all__ = ["SsyncModel"]
 
 
 class Context(NamedTuple):
@@ -207,7 +197,6 @@ class SsyncModel:
     def fair_cycle(self, members, swarm):
         """A fair cycle inside a component of the state graph (:func:`verifier.livelock.fair_cycle`),
         searched from the labelled robots ``swarm``."""
-        from .livelock import fair_cycle  # livelock imports this module
         return fair_cycle(self, members, swarm.positions, swarm.frames)
 
     # -------------------------------------------------------------- initial states

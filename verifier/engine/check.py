@@ -12,19 +12,19 @@ depend on the engine; every trace is replayed before it is written.
 
 from __future__ import annotations
 
-from collections import Counter
-
 import numpy as np
 from numba import njit
 
-from ..epochs import EpochModel, bounds, witness_rounds
+from ..batches import BatchResult
+from ..epochs import EpochModel, witness_rounds
 from ..explore import Limits, path_to
 from ..polygon import escape_path
-from ..trace import ReplayError, build_trace, replay, swarm_of_state
+from ..scans import Finder, epochs_record
+from ..trace import swarm_of_state
 from .animals import animal_cells
 from .extremes import own_extremes, reachable_extremes
 from .graph import EngineMismatch, LazyGraph
-from .keys import canonical_key, code_cell, decode_key, encode_groups, pack_codes, unpack_codes
+from .keys import canonical_key, decode_key, encode_groups, pack_codes, unpack_codes
 from .model import tables_of
 from .rounds import EPOCHS, EXPANDED, FLAG_NAMES, GATHERED, STEP_NAMES
 from .scc import members_by_component, tarjan
@@ -131,7 +131,7 @@ def _components(compiled, allowed) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def _scan_polygon(finder, model, graph: LazyGraph):
     """P2: reachable extremes over the condensation, then a shortest escape from the first
-    violating initial states (:func:`verifier.check._scan_polygon`)."""
+    violating initial states (:func:`verifier.scans.scan_polygon`)."""
     compiled = graph.compiled
     own = own_extremes(compiled.lay.array, compiled.keys)
     comp, order, start = _components(compiled, np.ones(compiled.states, dtype=bool))
@@ -193,7 +193,7 @@ def _scan_livelock(finder, model, graph: LazyGraph):
 # ---------------------------------------------------------------- epochs
 
 def _epochs(finder, model, tables, lay, graph: LazyGraph, n: int, limits: Limits, jobs: int) -> dict:
-    """P4 (:func:`verifier.check._batch_epochs`) on compiled graphs."""
+    """P4 (:func:`verifier.scans.batch_epochs`) on compiled graphs."""
     for prop in ("P1", "P3"):
         v = next(iter(finder.found.get(prop, [])), None)
         if v is not None:
@@ -227,27 +227,14 @@ def _epochs(finder, model, tables, lay, graph: LazyGraph, n: int, limits: Limits
         lazy = LazyGraph(egraph, EpochModel(model), tables.mirror)
         start, rounds, _ = witness_rounds(model, lazy, values, comp, int(egraph.initial[arg]))
     arg_state = decode_key(lay, keys[arg])
-    over = worst > bounds(n)["paper"]
-    from ..check import InternalError, _BY_ID
-    doc = build_trace(prop=_BY_ID["P4"], kind="bound" if over else "worst-case",
-                      description=f"a schedule attaining the worst case: gathered in epoch {worst}"
-                                  + (f", above 5/2 (n+1) = {bounds(n)['paper']}" if over else ""),
-                      table=model.table, scheduler=model.scheduler, agreement=model.agreement,
-                      start=start, rounds=rounds, epochs=worst)
-    try:
-        replay(doc)
-    except ReplayError as exc:
-        raise InternalError(f"the worst-case witness did not replay: {exc}") from None
-    return {"worst": worst, "configuration": [[c, h, k] for c, h, _, k in arg_state], "witness": doc,
-            "distribution": Counter(per_state), "fsync": None if -1 in fsync else max(fsync),
-            "epoch_states": epoch_states}
+    fsync = [None if r < 0 else r for r in fsync]
+    return epochs_record(model, n, worst, arg_state, start, rounds, per_state, fsync, epoch_states)
 
 
 def check_batch(spec, n: int, initial, wanted: frozenset, epochs_blocked: bool, *, multiplicity: bool = False,
                 jobs: int = 1, progress=None):
-    """:func:`verifier.check.check_batch` with the compiled engine; ``initial=None`` means
+    """:func:`verifier.batches.check_batch` with the compiled engine; ``initial=None`` means
     every initial configuration of ``n`` robots (one graph for the whole n)."""
-    from ..check import BatchResult, _Finder
     model = spec.model()
     tables = tables_of(model)
     lay = tables.layout(n)
@@ -260,7 +247,7 @@ def check_batch(spec, n: int, initial, wanted: frozenset, epochs_blocked: bool, 
     compiled = search(lay, keys, mode=tables.mode, mirror=tables.mirror, gmove=tables.gmove,
                       l3bad=tables.l3bad, l6=tables.l6, limits=spec.limits, jobs=jobs, progress=progress)
     graph = LazyGraph(compiled, model, tables.mirror)
-    finder = _Finder(wanted, model, n)
+    finder = Finder(wanted, model, n)
     _scan_states(finder, model, graph)
     if finder.want("P2"):
         _scan_polygon(finder, model, graph)

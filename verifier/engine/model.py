@@ -11,7 +11,7 @@ from ..configuration import FRAME_NAMES
 from ..grid import S, STAY, frame_view
 from ..rules import is_extreme
 from .keys import Layout, layout
-from .rounds import EPOCHS, FSYNC, SSYNC
+from .rounds import FSYNC, SSYNC
 
 __all__ = ["Tables", "tables_of", "MODES"]
 

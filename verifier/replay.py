@@ -1,0 +1,269 @@
+"""Replaying a trace (SPEC §8), deliberately independent of the explorers: a plain list of
+robot positions, the rule table looked up view by view, and each property re-checked
+from its definition. A trace that does not replay is an internal error, never a result.
+SSYNC and FSYNC traces are rounds of activated robots; ASYNC traces are Look and Move
+events (:class:`verifier.trace.AsyncSwarm`).
+"""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+
+from .configuration import FRAME_INDEX, FRAME_NAMES
+from .grid import MOVE_NAMES, OFFSETS, S, STAY, frame_move
+from .rules import is_extreme, parse_table
+from .trace import AsyncSwarm, ReplayError, Swarm, epoch_numbers
+
+__all__ = ["replay", "ReplayError"]
+
+
+def _dist(a, b):
+    dc, dh = abs(a[0] - b[0]), abs(a[1] - b[1])
+    return dc + max(0, (dh - dc) // 2)
+
+
+def _connected(points) -> bool:
+    points = set(points)
+    todo = [next(iter(points))]
+    seen = set(todo)
+    while todo:
+        p = todo.pop()
+        for q in points:
+            if q not in seen and _dist(p, q) == 1:
+                seen.add(q)
+                todo.append(q)
+    return seen == points
+
+
+def _outside_polygon(first, positions) -> bool:
+    """Whether a robot is outside the bounding polygon (SPEC §7 P2) of ``first``."""
+    cs = [c for c, _ in first]
+    hs = [h for _, h in first]
+    c0, c1, h0, h1 = min(cs), max(cs), min(hs), max(hs)
+    inside = lambda c, h: c0 <= c <= c1 and h <= h1 and h >= h0 - (c - c0) and h >= h0 - (c1 - c)
+    return any(not inside(c, h) for c, h in positions)
+
+
+def _normal_multiset(swarm: Swarm):
+    h0, c0 = min((h, c) for c, h in swarm.positions)
+    return Counter(((c - c0, h - h0), f) for (c, h), f in zip(swarm.positions, swarm.frames))
+
+
+def _edge_facts(positions):
+    cs = [c for c, _ in positions]
+    top = max(h for _, h in positions)
+    lowest = {}
+    for c, h in positions:
+        lowest[c] = min(h, lowest.get(c, h))
+    return min(cs), max(cs), top, lowest
+
+
+def _check_violation(doc, table, history, activations, moves_taken):
+    """Whether the trace's last step (or final configuration) shows its claimed violation."""
+    prop, kind = doc["property"], doc["kind"]
+    final = history[-1]
+    if prop == "P1":
+        return not _connected(final.positions)
+    if prop == "P2":
+        return _outside_polygon(history[0].positions, final.positions)
+    if prop == "P3" and kind == "deadlock":
+        return (len(set(final.positions)) > 1
+                and all(final.move(table, r) == STAY for r in range(len(final.positions))))
+    if prop == "P3" and kind == "livelock":
+        return _fair_lasso(doc, history, activations, moves_taken)
+    if prop == "P4":
+        return _attains_epochs(doc, history, activations)
+    if not activations:
+        return False
+    before, after, moved = history[-2], history[-1], moves_taken[-1]
+    woken = activations[-1]
+    if prop == "P3":  # a gathered configuration that moves
+        return len(set(before.positions)) == 1 and any(m != STAY for m in moved.values())
+    if prop == "P1e":
+        return any(_dist(before.positions[r], before.positions[q]) <= 1
+                   and _dist(after.positions[r], after.positions[q]) > 1
+                   for r, m in moved.items() if m != STAY for q in range(len(before.positions)))
+    l0, r0, top0, low0 = _edge_facts(before.positions)
+    l1, r1, top1, low1 = _edge_facts(after.positions)
+    if prop == "L2":
+        up = any(OFFSETS[m][1] > 0 for m in moved.values())
+        stuck = len(set(before.positions)) > 1 and any(
+            before.positions[r][1] == top0 and OFFSETS[moved[r]][1] >= 0 for r in woken)
+        return up or stuck
+    if prop == "L3":
+        return any(before.positions[r][0] in (l0, r0) and not is_extreme(before.local_view(r))
+                   and moved[r] != STAY for r in woken)
+    if prop == "L4":
+        return any(e0 == e1 and top1 - low1[e1] > top0 - low0[e0] for e0, e1 in ((l0, l1), (r0, r1)))
+    if prop == "L5":
+        return r1 - l1 > r0 - l0
+    if prop == "L6":
+        return any(before.positions[r][0] in (l0, r0) and before.positions[r][1] == low0[before.positions[r][0]]
+                   and before.local_move(table, r) == S for r in woken)
+    return False
+
+
+def _attains_epochs(doc, history, activations):
+    """A worst-case witness: the robots gather for the first time in the last step, in the
+    claimed epoch; as a P4 violation (kind ``bound``) that epoch exceeds 5/2 (n+1)."""
+    n = len(history[0].positions)
+    claimed = doc.get("epochs")
+    gathered = [len(set(h.positions)) == 1 for h in history]
+    if not isinstance(claimed, int):
+        return False
+    if not activations:
+        return claimed == 0 and gathered[0]
+    if any(gathered[:-1]) or not gathered[-1]:
+        return False
+    numbers = epoch_numbers(activations, n)
+    if any(step.get("epoch") != e for step, e in zip(doc["steps"], numbers)):
+        return False
+    return numbers[-1] == claimed and (doc["kind"] != "bound" or claimed > 2.5 * (n + 1))
+
+
+def _fair_lasso(doc, history, activations, moves_taken):
+    k = doc.get("loop_back_to")
+    if not isinstance(k, int) or not 0 <= k < len(activations):
+        return False
+    cycle = range(k, len(activations))
+    if _normal_multiset(history[k]) != _normal_multiset(history[-1]):
+        return False
+    if any(len(set(history[i].positions)) == 1 for i in range(k, len(history))):
+        return False
+    woken = set().union(*(activations[i] for i in cycle))
+    moved = any(m != STAY for i in cycle for m in moves_taken[i].values())
+    return moved and woken == set(range(len(history[0].positions)))
+
+
+def replay(doc: dict) -> str:
+    """Re-execute a trace; return a one-line confirmation or raise :class:`ReplayError`."""
+    try:
+        table = parse_table(json.dumps(doc["algorithm"]), "trace algorithm")
+        robots = doc["initial"]
+        positions = [tuple(r["vertex"]) for r in robots]
+        frames = [FRAME_INDEX[r["frame"]] for r in robots]
+        if [r["robot"] for r in robots] != list(range(len(robots))):
+            raise ReplayError("robots must be named 0..n-1 in order")
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ReplayError(f"malformed trace: {exc!r}") from None
+    if doc.get("scheduler") not in ("ssync", "fsync", "async"):
+        raise ReplayError(f"cannot replay scheduler {doc.get('scheduler')!r}")
+    allowed = {"one-axis": ("identity", "mirror"), "two-axis": ("identity",),
+               "direction-only": ("identity", "mirror", "flip-y", "rotate-180")}[doc["agreement"]]
+    if any(FRAME_NAMES[f] not in allowed for f in frames):
+        raise ReplayError("a robot has a frame its agreement level does not allow")
+    if doc["scheduler"] == "async":
+        return _replay_async(doc, table, AsyncSwarm(positions, frames))
+    swarm = Swarm(positions, frames)
+    if not _connected(swarm.positions):
+        raise ReplayError("the initial configuration is not connected")
+    history, activations, moves_taken = [swarm.copy()], [], []
+    for k, step in enumerate(doc["steps"], 1):
+        if not _connected(swarm.positions):
+            raise ReplayError(f"step {k} starts from a disconnected configuration")
+        woken = [r for entry in step["activated"] for r in entry["robots"]]
+        if not woken or len(set(woken)) != len(woken) or not set(woken) <= set(range(len(positions))):
+            raise ReplayError(f"step {k}: the activated robots must be distinct, known and not none")
+        if doc["scheduler"] == "fsync" and len(woken) != len(positions):
+            raise ReplayError(f"step {k}: under fsync every robot is activated every round")
+        for entry in step["activated"]:
+            for r in entry["robots"]:
+                if (list(swarm.positions[r]) != entry["vertex"] or FRAME_NAMES[swarm.frames[r]] != entry["frame"]
+                        or MOVE_NAMES[swarm.move(table, r)] != entry["move"]):
+                    raise ReplayError(f"step {k}: robot {r} is not at {entry['vertex']} with frame "
+                                      f"{entry['frame']} computing {entry['move']}")
+            if entry["count"] != len(entry["robots"]):
+                raise ReplayError(f"step {k}: count does not match the robots named")
+        moves_taken.append(swarm.step(table, woken))
+        activations.append(set(woken))
+        if swarm.groups() != step["configuration"]:
+            raise ReplayError(f"step {k}: the configuration after the step differs from the trace")
+        history.append(swarm.copy())
+    if not _check_violation(doc, table, history, activations, moves_taken):
+        raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
+    if doc["kind"] == "worst-case":
+        return (f"replayed: {len(doc['steps'])} steps, n = {len(positions)}; the schedule gathers "
+                f"in epoch {doc['epochs']} as claimed")
+    return (f"replayed: {len(doc['steps'])} steps, n = {len(positions)}; "
+            f"{doc['property']} ({doc['kind']}) is violated as claimed")
+
+
+def _replay_async(doc, table, swarm: AsyncSwarm) -> str:
+    if not _connected(swarm.positions):
+        raise ReplayError("the initial configuration is not connected")
+    history, events = [swarm.copy()], []
+    for k, step in enumerate(doc["steps"], 1):
+        if not _connected(swarm.positions):
+            raise ReplayError(f"step {k} starts from a disconnected configuration")
+        r, kind = step.get("robot"), step.get("event")
+        if kind not in ("look", "move") or not isinstance(r, int) or not 0 <= r < len(swarm.positions):
+            raise ReplayError(f"step {k}: an event is a look or a move by a known robot")
+        if list(swarm.positions[r]) != step["vertex"] or FRAME_NAMES[swarm.frames[r]] != step["frame"]:
+            raise ReplayError(f"step {k}: robot {r} is not at {step['vertex']} with frame {step['frame']}")
+        move = swarm.event(table, kind, r)
+        if MOVE_NAMES[move] != step["move"]:
+            raise ReplayError(f"step {k}: robot {r} {kind}s {MOVE_NAMES[move]}, not {step['move']}")
+        if swarm.groups() != step["configuration"]:
+            raise ReplayError(f"step {k}: the configuration after the step differs from the trace")
+        history.append(swarm.copy())
+        events.append((kind, r, move))
+    if not _check_async_violation(doc, table, history, events):
+        raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
+    return (f"replayed: {len(doc['steps'])} events, n = {len(swarm.positions)}; "
+            f"{doc['property']} ({doc['kind']}) is violated as claimed")
+
+
+def _check_async_violation(doc, table, history, events) -> bool:
+    """As :func:`_check_violation`, for a sequence of ASYNC events."""
+    prop, kind = doc["property"], doc["kind"]
+    final = history[-1]
+    n = len(final.positions)
+    if prop == "P1":
+        return not _connected(final.positions)
+    if prop == "P2":
+        return _outside_polygon(history[0].positions, final.positions)
+    if prop == "P3" and kind == "deadlock":
+        return (not final.gathered() and all(p is None for p in final.pending)
+                and all(final.move(table, r) == STAY for r in range(n)))
+    if prop == "P3" and kind == "livelock":
+        k = doc.get("loop_back_to")
+        if not isinstance(k, int) or not 0 <= k < len(events):
+            return False
+        same = lambda a, b: _normal_multiset(a) == _normal_multiset(b) and \
+            Counter(zip(a.frames, a.pending)) == Counter(zip(b.frames, b.pending)) and \
+            _normal_labelled(a) == _normal_labelled(b)
+        cycle = events[k:]
+        completed = {r for e, r, m in cycle if e == "move" or m == STAY}
+        return (same(history[k], final) and not any(h.gathered() for h in history[k:])
+                and any(e == "move" for e, _, _ in cycle) and completed == set(range(n)))
+    if not events:
+        return False
+    before, after = history[-2], history[-1]
+    event, r, move = events[-1]
+    if prop == "P3":
+        return before.gathered() and event == "look" and move != STAY
+    if event != "move":
+        return False
+    l0, r0, top0, low0 = _edge_facts(before.positions)
+    l1, r1, top1, low1 = _edge_facts(after.positions)
+    was = before.positions[r]
+    if prop == "P1e":
+        return any(_dist(was, before.positions[q]) <= 1 and _dist(after.positions[r], after.positions[q]) > 1
+                   for q in range(n) if q != r)
+    if prop == "L3":
+        return was[0] in (l0, r0) and not is_extreme(before.local_view(r))
+    if prop == "L4":
+        return any(e0 == e1 and top1 - low1[e1] > top0 - low0[e0] for e0, e1 in ((l0, l1), (r0, r1)))
+    if prop == "L5":
+        return r1 - l1 > r0 - l0
+    if prop == "L6":
+        return (was[0] in (l0, r0) and was[1] == low0[was[0]]
+                and move == frame_move(FRAME_NAMES[before.frames[r]], S))
+    return False
+
+
+def _normal_labelled(swarm):
+    """Positions up to translation with frames and recorded moves, as a multiset."""
+    h0, c0 = min((h, c) for c, h in swarm.positions)
+    return Counter(((c - c0, h - h0), f, p) for (c, h), f, p in zip(swarm.positions, swarm.frames, swarm.pending))
