@@ -192,15 +192,13 @@ def _scan_livelock(finder, model, graph: LazyGraph):
 
 # ---------------------------------------------------------------- epochs
 
-def _epochs(finder, model, tables, lay, graph: LazyGraph, n: int, limits: Limits, jobs: int) -> dict:
-    """P4 (:func:`verifier.scans.batch_epochs`) on compiled graphs."""
+def _epochs(finder, model, tables, lay, keys: np.ndarray, n: int, limits: Limits, jobs: int) -> dict:
+    """P4 (:func:`verifier.scans.batch_epochs`) on compiled graphs, for the distinct
+    initial states ``keys`` in order."""
     for prop in ("P1", "P3"):
         v = next(iter(finder.found.get(prop, [])), None)
         if v is not None:
             return {"unavailable": f"{prop} fails at n = {v.n}: some schedules never gather"}
-    compiled = graph.compiled
-    initial = np.array(graph.initial, dtype=np.int64)
-    keys = compiled.keys[initial]
     fsync = fsync_rounds(lay.array, keys, tables.mirror, tables.gmove, 0, tables.l3bad, tables.l6, 10_000).tolist()
     if model.scheduler == "fsync":
         if -1 in fsync:
@@ -254,7 +252,9 @@ def check_batch(spec, n: int, initial, wanted: frozenset, epochs_blocked: bool, 
     if "P3" in finder.wanted:
         _scan_livelock(finder, model, graph)
     sizes = (compiled.states, compiled.transitions)
+    keys = compiled.keys[np.array(graph.initial, dtype=np.int64)]
+    del graph, compiled  # the epoch graph is the larger one; let the state graph go first
     epochs = None
     if spec.measure_epochs and not epochs_blocked:
-        epochs = _epochs(finder, model, tables, lay, graph, n, spec.limits, jobs)
-    return BatchResult(len(graph.initial), *sizes, finder.found, epochs)
+        epochs = _epochs(finder, model, tables, lay, keys, n, spec.limits, jobs)
+    return BatchResult(len(keys), *sizes, finder.found, epochs)

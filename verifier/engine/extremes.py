@@ -22,7 +22,7 @@ __all__ = ["reachable_extremes", "own_extremes"]
 
 @njit(cache=True)
 def _unpack_label(label):
-    return (label >> 16) & 1, ((label >> 8) & 0xFF) - 128, (label & 0xFF) - 128
+    return (label >> 14) & 1, ((label >> 7) & 0x7F) - 64, (label & 0x7F) - 64
 
 
 @njit(cache=True)

@@ -271,8 +271,8 @@ def state_rounds(lay, key, mode, mirror, gmove, frame_shift, l3bad, l6, ints, oc
     ``out_labels[base:]``; returns ``(number of rounds, flags)``.
 
     Labels: ``SSYNC``/``FSYNC``, the transform from the successor's canonical
-    coordinates to this state's, packed as ``mirrored << 16 | (dc + 128) << 8 |
-    (dh + 128)``; ``EPOCHS``, 1 if the round ends the epoch. ``bad_edge[k]`` gets the
+    coordinates to this state's, packed in 15 bits as ``mirrored << 14 | (dc + 64) << 7 |
+    (dh + 64)`` (``|dc|, |dh| <= 2n + 4`` fits for n <= 14); ``EPOCHS``, 1 if the round ends the epoch. ``bad_edge[k]`` gets the
     ordinal of the first round breaking step check ``k`` (:data:`STEP_NAMES`), or -1.
     A successor outside the layout's bounds is reported as ``(-1, flags)``.
     """
@@ -322,7 +322,7 @@ def state_rounds(lay, key, mode, mirror, gmove, frame_shift, l3bad, l6, ints, oc
             return -1, flags
         for w in range(lay[7]):
             out_keys[base + count, w] = tmp_key[w]
-        out_labels[base + count] = (m << 16) | ((dc + 128) << 8) | (dh + 128)
+        out_labels[base + count] = (m << 14) | ((dc + 64) << 7) | (dh + 64)
         if bad_edge[0] < 0 and _lost_neighbour(ng, gc, gh, gk, moves, act, near_start, near):
             bad_edge[0] = count
         if bad_edge[1] < 0 or bad_edge[2] < 0:

@@ -19,12 +19,13 @@ def tarjan(indptr, indices, allowed):
     """Component number of every node (-1 where ``allowed`` is 0; edges to such nodes are
     ignored) and the number of components."""
     n = len(indptr) - 1
-    index = np.full(n, -1, dtype=np.int64)
-    low = np.zeros(n, dtype=np.int64)
-    comp = np.full(n, -1, dtype=np.int64)
+    # int32 node numbers (and int64 edge positions): 25 bytes a node.
+    index = np.full(n, -1, dtype=np.int32)
+    low = np.zeros(n, dtype=np.int32)
+    comp = np.full(n, -1, dtype=np.int32)
     on_stack = np.zeros(n, dtype=np.uint8)
-    stack = np.empty(n, dtype=np.int64)
-    work_node = np.empty(n, dtype=np.int64)
+    stack = np.empty(n, dtype=np.int32)
+    work_node = np.empty(n, dtype=np.int32)
     work_edge = np.empty(n, dtype=np.int64)
     sp = 0
     counter = 0
@@ -84,12 +85,25 @@ def tarjan(indptr, indices, allowed):
     return comp, ncomp
 
 
+@njit(cache=True)
+def _bucket(comp, ncomp):
+    start = np.zeros(ncomp + 1, dtype=np.int64)
+    for v in range(len(comp)):
+        if comp[v] >= 0:
+            start[comp[v] + 1] += 1
+    for k in range(ncomp):
+        start[k + 1] += start[k]
+    fill = start[:-1].copy()
+    order = np.empty(start[ncomp], dtype=np.int64)
+    for v in range(len(comp)):
+        k = comp[v]
+        if k >= 0:
+            order[fill[k]] = v
+            fill[k] += 1
+    return order, start
+
+
 def members_by_component(comp: np.ndarray, ncomp: int) -> tuple[np.ndarray, np.ndarray]:
     """``(order, start)``: the nodes of component ``k`` are ``order[start[k]:start[k+1]]``,
-    in increasing index."""
-    valid = comp >= 0
-    nodes = np.flatnonzero(valid)
-    order = nodes[np.argsort(comp[valid], kind="stable")]
-    start = np.zeros(ncomp + 1, dtype=np.int64)
-    np.cumsum(np.bincount(comp[valid], minlength=ncomp), out=start[1:])
-    return order, start
+    in increasing index (a counting sort)."""
+    return _bucket(comp, ncomp)

@@ -13,7 +13,8 @@ result. Between chunks the Python driver grows the arrays, checks the limits
 Memory: a state costs ``8 * words`` bytes of key, 4 of parent, 2 of parent edge
 ordinal, 4 of depth, 2 of flags, 8 of CSR offset and about 8 of hash table
 (load at most 1/2, int32 slots); a transition costs 4 bytes of successor index
-and 4 (SSYNC, FSYNC: the transform) or 1 (epoch graph: the boundary flag) of label.
+and 2 (SSYNC, FSYNC: the transform) or 1 (epoch graph: the boundary flag) of label;
+arrays grow by half when full, so up to a third more is reserved.
 """
 
 from __future__ import annotations
@@ -220,7 +221,7 @@ def _insert_pass(lay, keys, table, count, start, stop, offsets, out_keys, out_la
 def _grow(a: np.ndarray, size: int) -> np.ndarray:
     if len(a) >= size:
         return a
-    new = np.empty((max(size, 2 * len(a)),) + a.shape[1:], dtype=a.dtype)
+    new = np.empty((max(size, len(a) + len(a) // 2),) + a.shape[1:], dtype=a.dtype)
     new[:len(a)] = a
     return new
 
@@ -243,7 +244,7 @@ def search(lay, init_keys: np.ndarray, *, mode: int, mirror: bool, gmove, frame_
     if l3bad is None:
         l3bad = np.zeros_like(gmove, dtype=np.uint8)
         l6 = np.zeros_like(gmove, dtype=np.uint8)
-    label_dtype = np.uint8 if mode == EPOCHS else np.int32
+    label_dtype = np.uint8 if mode == EPOCHS else np.int16
     cap = max(1024, 2 * len(init_keys))
     keys = np.zeros((cap, words), dtype=np.uint64)
     parent = np.zeros(cap, dtype=np.int32)
@@ -307,6 +308,6 @@ def search(lay, init_keys: np.ndarray, *, mode: int, mirror: bool, gmove, frame_
                 progress(count)
     finally:
         numba.set_num_threads(previous_threads)
-    return CompiledGraph(lay, keys[:count].copy(), table, parent[:count].copy(), parent_edge[:count].copy(),
-                         depth[:count].copy(), flags[:count].copy(), indptr[:count + 1].copy(),
-                         indices[:nedges].copy(), labels[:nedges].copy(), initial, bad_edges)
+    # Views, not copies: a copy would hold both at once at the peak.
+    return CompiledGraph(lay, keys[:count], table, parent[:count], parent_edge[:count], depth[:count],
+                         flags[:count], indptr[:count + 1], indices[:nedges], labels[:nedges], initial, bad_edges)
