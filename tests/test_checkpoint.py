@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy
 import pytest
 
+import verifier.batches
 import verifier.check
 from verifier.check import BatchResult, Checkpoint, RunSpec, Violation, check_batch, property_rows, run
 from verifier.checkpoint import FORMAT, CheckpointStore
@@ -198,7 +199,7 @@ def test_pickles_in_the_folder_are_never_loaded(tmp_path, monkeypatch):
     strip = lambda per_n: [{k: v for k, v in row.items() if k != "seconds"} for row in per_n]
     assert strip(again.per_n) == strip(first.per_n)
     assert sorted(ckpt.glob("*.json")) == saved
-    for source in ("check.py", "checkpoint.py"):
+    for source in ("check.py", "batches.py", "checkpoint.py"):
         text = (Path(verifier.check.__file__).parent / source).read_text()
         assert not re.search(r"^\s*(import|from)\s+(c?pickle|dill|shelve|marshal)\b", text, re.M)
 
@@ -209,19 +210,22 @@ def _without_timings(path: Path) -> str:
     return re.sub(r'("seconds": )[0-9.]+', r"\1T", path.read_text())
 
 
+@pytest.mark.parametrize("batching", [["--batch-size", "20"], ["--engine", "python", "--batch-size", "20"], []],
+                         ids=["compiled-batches", "python-batches", "compiled-one-graph"])
 @pytest.mark.parametrize("extra", [None, L2_BROKEN, P3_BROKEN])
-def test_a_rerun_from_the_checkpoint_gives_the_same_summary(tmp_path, capsys, monkeypatch, extra):
+def test_a_rerun_from_the_checkpoint_gives_the_same_summary(tmp_path, capsys, monkeypatch, extra, batching):
     table = "paper" if extra is None else broken_table(tmp_path, extra)
-    args = ["--max-robots", "4", "--algorithm", table, "--batch-size", "20", "--jobs", "1", "--quiet",
+    args = ["--max-robots", "4", "--algorithm", table, *batching, "--jobs", "1", "--quiet",
             "--checkpoint", str(tmp_path / "ckpt")]
     code = main(args + ["--report-dir", str(tmp_path / "first")])
     assert code == (0 if extra is None else 1)
-    assert len(list((tmp_path / "ckpt").glob("*-n4-b*.json"))) > 1
+    saved = len(list((tmp_path / "ckpt").glob("*-n4-b*.json")))
+    assert saved == 1 if not batching else saved > 1
 
     def explore_again(*args, **kwargs):
         raise AssertionError("a saved batch was explored again")
 
-    monkeypatch.setattr(verifier.check, "check_batch", explore_again)
+    monkeypatch.setattr(verifier.batches, "check_batch", explore_again)
     assert main(args + ["--report-dir", str(tmp_path / "again")]) == code
     first, again = tmp_path / "first", tmp_path / "again"
     assert _without_timings(first / "summary.json") == _without_timings(again / "summary.json")

@@ -5,3 +5,6 @@ Everything above the engine (properties' verdicts, traces, reports) is shared wi
 the python engine; :mod:`verifier.engine.graph` lets the python code that builds
 traces walk a compiled graph state by state.
 """
+
+#: The largest n the compiled engine's key layout, labels and enumerator handle.
+MAX_ROBOTS = 14

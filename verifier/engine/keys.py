@@ -197,30 +197,60 @@ def _mirrored(lay, codes, spare):
 
 
 @njit(cache=True)
-def _python_less(lay, a, b):
-    """Whether the groups of sorted codes ``a`` are a smaller tuple of ``(c, h, attr, count)``
-    than those of ``b`` (the order :func:`verifier.configuration.canonical_state` uses)."""
+def _mirror_smaller(lay, codes):
+    """Whether the mirror image of sorted ``codes`` is the smaller tuple of groups
+    ``(c, h, attr, count)`` (the order :func:`verifier.configuration.canonical_state` keeps
+    the smaller image by), decided without building the image: the image's groups
+    are generated in their order (rows ascending; a row's vertices right to left; a
+    vertex's robots in order), and the comparison usually ends within the first rows."""
     n = lay[_N]
-    i = j = 0
-    while i < n and j < n:
+    ab, rb = lay[_ABITS], lay[_ROW_BITS]
+    re = 0
+    while re < n and (codes[re] >> ab) >> rb == 0:
+        re += 1
+    cm, _, _ = code_cell(lay, codes[re - 1])
+    rs = 0
+    ve = re
+    vs = ve - 1
+    while vs > rs and codes[vs - 1] >> ab == codes[ve - 1] >> ab:
+        vs -= 1
+    p = vs
+    i = 0
+    while i < n:
         ki = 1
-        while i + ki < n and a[i + ki] == a[i]:
+        while i + ki < n and codes[i + ki] == codes[i]:
             ki += 1
         kj = 1
-        while j + kj < n and b[j + kj] == b[j]:
+        while p + kj < ve and codes[p + kj] == codes[p]:
             kj += 1
-        ca, ha, fa = code_cell(lay, a[i])
-        cb, hb, fb = code_cell(lay, b[j])
-        if ca != cb:
-            return ca < cb
-        if ha != hb:
-            return ha < hb
-        if fa != fb:
-            return fa < fb
-        if ki != kj:
-            return ki < kj
+        ca, ha, fa = code_cell(lay, codes[i])
+        c, hb, fb = code_cell(lay, codes[p])
+        cb = cm - c
+        if cb != ca:
+            return cb < ca
+        if hb != ha:
+            return hb < ha
+        if fb != fa:
+            return fb < fa
+        if kj != ki:
+            return kj < ki
         i += ki
-        j += kj
+        p += kj
+        if p == ve:
+            ve = vs
+            if ve == rs:
+                rs = re
+                if rs == n:
+                    break
+                h = (codes[rs] >> ab) >> rb
+                re = rs
+                while re < n and (codes[re] >> ab) >> rb == h:
+                    re += 1
+                ve = re
+            vs = ve - 1
+            while vs > rs and codes[vs - 1] >> ab == codes[ve - 1] >> ab:
+                vs -= 1
+            p = vs
     return False
 
 
@@ -236,14 +266,13 @@ def canonical_key(lay, cs, hs, attrs, mirror, codes, spare, out):
     c0, h0, fits = _translated(lay, cs, hs, attrs, codes)
     if not fits:
         return 0, 0, OUT_OF_BOUNDS
-    if mirror:
+    if mirror and _mirror_smaller(lay, codes):
         cm, fits = _mirrored(lay, codes, spare)
         if not fits:
             return 0, 0, OUT_OF_BOUNDS
-        if _python_less(lay, spare, codes):
-            pack_codes(lay, spare, out)
-            # Real c = c0 + c_rel = c0 + cm - c_image.
-            return 1, c0 + cm, h0
+        pack_codes(lay, spare, out)
+        # Real c = c0 + c_rel = c0 + cm - c_image.
+        return 1, c0 + cm, h0
     pack_codes(lay, codes, out)
     return 0, c0, h0
 

@@ -1,0 +1,78 @@
+"""The ``verify`` command line (SPEC §9 exit codes; stdout for results, stderr for progress).
+
+One module per subcommand group; each command parses its arguments, calls the
+library and prints. ``verify --max-robots N`` is :mod:`verifier.cli.check`.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from ..errors import ExitCode, InputError
+from .check import _check_parser, cmd_check
+from .common import EXIT_CODES_HELP, _trace_parser
+from .info import _enumerate_parser, _table_parser, cmd_enumerate, cmd_table
+from .studies import (
+    _impossibility_parser,
+    _mutants_parser,
+    _promela_parser,
+    cmd_export_promela,
+    cmd_impossibility,
+    cmd_mutants,
+)
+from .traces import _show_parser, cmd_replay, cmd_show
+
+__all__ = ["main"]
+
+
+SUBCOMMANDS = {
+    "enumerate": (_enumerate_parser, cmd_enumerate),
+    "table": (_table_parser, cmd_table),
+    "replay": (lambda: _trace_parser("replay", "Re-execute a trace with the simple simulator; "
+                                     "exit 0 only if it is legal and shows its violation."), cmd_replay),
+    "show": (_show_parser, cmd_show),
+    "mutants": (_mutants_parser, cmd_mutants),
+    "impossibility": (_impossibility_parser, cmd_impossibility),
+    "export-promela": (_promela_parser, cmd_export_promela),
+}
+
+
+def _top_help() -> str:
+    return ("usage: verify --max-robots N [options]   check every swarm of up to N robots\n"
+            "       verify COMMAND [options]\n\n"
+            "Exhaustive model checker for robot gathering on the triangular grid.\n\n"
+            "commands:\n"
+            "  enumerate   count initial configurations (verify enumerate --max-robots N)\n"
+            "  table       show a rule table (verify table [--algorithm paper|FILE] [--json])\n"
+            "  replay      re-execute a counterexample trace (verify replay TRACE.json)\n"
+            "  show        print or draw a trace (verify show TRACE.json [--svg OUT.svg] [--html OUT.html])\n"
+            "  mutants     check every single-view mutant (verify mutants --max-robots N)\n"
+            "  impossibility  Theorem 1 over all 7^6 two-robot tables (verify impossibility [--json])\n"
+            "  export-promela a Promela model of one configuration for SPIN (verify export-promela --config ...)\n\n"
+            "Run 'verify --help-check' or 'verify COMMAND --help' for the options.\n\n" + EXIT_CODES_HELP)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``verify``; returns the exit status (SPEC §9)."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    try:
+        if not argv or argv[0] in ("-h", "--help"):
+            print(_top_help())
+            return ExitCode.HOLDS if argv else ExitCode.USAGE
+        if argv[0] == "--help-check":
+            _check_parser().print_help()
+            return ExitCode.HOLDS
+        if argv[0].startswith("-"):
+            return int(cmd_check(_check_parser().parse_args(argv)))
+        if argv[0] not in SUBCOMMANDS:
+            raise InputError(f"verify: unknown command {argv[0]!r} (try 'verify --help')")
+        make_parser, command = SUBCOMMANDS[argv[0]]
+        return int(command(make_parser().parse_args(argv[1:])))
+    except InputError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return ExitCode.USAGE
+    except KeyboardInterrupt:
+        print("incomplete: interrupted", file=sys.stderr)
+        return ExitCode.INCOMPLETE
+    except BrokenPipeError:
+        return ExitCode.HOLDS

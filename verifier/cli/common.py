@@ -1,0 +1,92 @@
+"""What the subcommands share: the one-line argparse, argument types, progress bars."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from tqdm import tqdm
+
+from ..errors import InputError
+from ..properties import PROPERTY_IDS
+
+EXIT_CODES_HELP = """exit status:
+  0  every checked property holds over the complete search
+  1  a property is violated (counterexample written)
+  2  usage or input error
+  3  incomplete search (interrupted or a limit reached)"""
+
+
+MAX_ROBOTS = 31
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a usage error as one line (SPEC §9: exit 2, no traceback)."""
+
+    def error(self, message):
+        raise InputError(f"{self.prog}: {message}")
+
+
+def _robot_count(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if not 1 <= n <= MAX_ROBOTS:
+        raise argparse.ArgumentTypeError(f"{n} is outside 1..{MAX_ROBOTS}")
+    return n
+
+
+def _positive(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} is not positive")
+    return value
+
+
+def _memory(text: str) -> int:
+    units = {"K": 2**10, "M": 2**20, "G": 2**30}
+    scale = units.get(text[-1:].upper(), 1)
+    digits = text[:-1] if scale > 1 else text
+    try:
+        value = float(digits)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a size such as 16G or 500M") from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not positive")
+    return int(value * scale)
+
+
+def _property_list(text: str) -> tuple[str, ...]:
+    wanted = tuple(p.strip() for p in text.split(",") if p.strip())
+    unknown = [p for p in wanted if p not in PROPERTY_IDS]
+    if unknown or not wanted:
+        raise argparse.ArgumentTypeError(
+            f"unknown property {unknown[0] if unknown else text!r} (known: {', '.join(PROPERTY_IDS)})")
+    return tuple(p for p in PROPERTY_IDS if p in wanted)
+
+
+def _progress(desc: str):
+    return tqdm(desc=desc, unit=" configs", unit_scale=True, disable=None, file=sys.stderr,
+                leave=False)
+
+
+def _side_by_side(blocks: list[list[str]], per_row: int = 5, gap: int = 4) -> list[str]:
+    out = []
+    for i in range(0, len(blocks), per_row):
+        row = blocks[i:i + per_row]
+        widths = [max(len(line) for line in block) for block in row]
+        for j in range(max(len(block) for block in row)):
+            cells = [(block[j] if j < len(block) else "").ljust(w) for block, w in zip(row, widths)]
+            out.append((" " * gap).join(cells).rstrip())
+        out.append("")
+    return out
+
+
+def _trace_parser(name: str, text: str) -> _Parser:
+    p = _Parser(prog=f"verify {name}", description=text)
+    p.add_argument("trace", metavar="TRACE.json")
+    return p

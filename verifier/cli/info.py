@@ -1,0 +1,86 @@
+"""verify enumerate and verify table: what the checker runs over."""
+
+from __future__ import annotations
+
+import json
+import time
+
+from ..enumerate import count_with_multiplicity, fixed_configurations
+from ..errors import ExitCode
+from ..grid import MOVE_NAMES, STAY, mirror_packed
+from ..picture import LEGEND, view_picture
+from ..rules import is_invariant, resolve_table, table_document
+from .common import _Parser, _progress, _robot_count, _side_by_side
+
+
+def _enumerate_counts(n: int, fixed_counts: dict[int, int]) -> dict:
+    start = time.perf_counter()
+    fixed = mirror_fixed = 0
+    with _progress(f"n={n}") as bar:
+        for mask in fixed_configurations(n):
+            fixed += 1
+            if mask == mirror_packed(mask):
+                mirror_fixed += 1
+            if not fixed & 0xFFFF:
+                bar.update(0x10000)
+    fixed_counts[n] = fixed
+    return {"n": n, "fixed": fixed,
+            # Burnside over {identity, mirror}: classes = (all + mirror-fixed) / 2.
+            "up_to_mirror": (fixed + mirror_fixed) // 2,
+            "with_multiplicity": count_with_multiplicity(fixed_counts, n),
+            "seconds": round(time.perf_counter() - start, 3)}
+
+
+def cmd_enumerate(args) -> int:
+    fixed_counts: dict[int, int] = {}
+    per_n = [_enumerate_counts(n, fixed_counts) for n in range(1, args.max_robots + 1)]
+    if args.json:
+        print(json.dumps({"max_robots": args.max_robots, "per_n": per_n}, indent=2))
+        return ExitCode.HOLDS
+    header = f"{'n':>3} {'fixed':>12} {'up to mirror':>14} {'with multiplicity':>18} {'seconds':>9}"
+    print(header)
+    for row in per_n:
+        print(f"{row['n']:>3} {row['fixed']:>12} {row['up_to_mirror']:>14} "
+              f"{row['with_multiplicity']:>18} {row['seconds']:>9.3f}")
+    total = sum(row["fixed"] for row in per_n)
+    print(f"Enumeration completed: {total} connected configurations up to translation for n <= "
+          f"{args.max_robots}.")
+    return ExitCode.HOLDS
+
+
+def _enumerate_parser() -> _Parser:
+    p = _Parser(prog="verify enumerate",
+                description="Count the connected initial configurations (SPEC §4) for each n.")
+    p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N")
+    p.add_argument("--json", action="store_true", help="print exactly one JSON document")
+    return p
+
+
+def cmd_table(args) -> int:
+    table = resolve_table(args.algorithm)
+    if args.json:
+        print(json.dumps(table_document(table), indent=2))
+        return ExitCode.HOLDS
+    moving = [v for v in range(64) if table.moves[v] != STAY]
+    levels = ", ".join(f"{level}: {'yes' if is_invariant(table, level) else 'no'}"
+                       for level in ("two-axis", "one-axis", "direction-only"))
+    print(f"rule table {table.name!r}: {len(moving)} of 64 views move; "
+          f"every other view stays.")
+    print(f"frame-invariant under {levels}")
+    print(f"views are local (up = agreed N); {LEGEND}")
+    print()
+    for line in _side_by_side([view_picture(v, table.moves[v]) for v in moving]):
+        print(line)
+    counts = {name: sum(1 for v in range(64) if MOVE_NAMES[table.moves[v]] == name)
+              for name in MOVE_NAMES}
+    print("moves: " + ", ".join(f"{name} {k}" for name, k in counts.items() if k))
+    return ExitCode.HOLDS
+
+
+def _table_parser() -> _Parser:
+    p = _Parser(prog="verify table", description="Show a rule table (SPEC §3).")
+    p.add_argument("--algorithm", default="paper", metavar="paper|FILE",
+                   help="'paper' (Algorithm 1, derived in code) or a rule-table JSON file")
+    p.add_argument("--json", action="store_true",
+                   help="print the table as one JSON document in the SPEC §3 format, all 64 views")
+    return p

@@ -1,0 +1,47 @@
+"""verify replay and verify show: counterexample traces."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..draw import animated_svg, trace_svg
+from ..errors import ExitCode, InputError
+from ..html_report import trace_html
+from ..replay import ReplayError, replay
+from ..trace import load_trace, trace_text
+from .common import _Parser, _trace_parser
+
+
+def cmd_replay(args) -> int:
+    doc = load_trace(args.trace)
+    try:
+        print(replay(doc))
+    except ReplayError as exc:
+        print(f"replay failed: {args.trace}: {exc}")
+        return ExitCode.VIOLATED
+    return ExitCode.HOLDS
+
+
+def cmd_show(args) -> int:
+    doc = load_trace(args.trace)
+    written = []
+    for path, render in ((args.svg, animated_svg if args.animated else trace_svg), (args.html, trace_html)):
+        if path:
+            try:
+                Path(path).write_text(render(doc), encoding="utf-8")
+            except OSError as exc:
+                raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from None
+            written.append(path)
+    if written:
+        print("wrote " + ", ".join(written))
+    else:
+        print(trace_text(doc), end="")
+    return ExitCode.HOLDS
+
+
+def _show_parser() -> _Parser:
+    p = _trace_parser("show", "Print a trace for people, or draw it.")
+    p.add_argument("--svg", metavar="OUT.svg", help="write the steps side by side as SVG")
+    p.add_argument("--animated", action="store_true", help="with --svg: one step after another, looping")
+    p.add_argument("--html", metavar="OUT.html", help="write a self-contained page for the trace")
+    return p
