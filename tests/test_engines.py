@@ -147,9 +147,10 @@ def test_epoch_values_and_fsync_rounds_per_configuration(table):
         lay = tables.layout(n)
         states = model.initial_states(n)
         keys = np.array([encode_groups(lay, s, tables.mirror)[0] for s in states])
-        rounds = compiled_fsync_rounds(lay.array, keys, tables.mirror, tables.gmove, 0, tables.l3bad,
-                                       tables.l6, 10_000).tolist()
-        assert rounds == [-1 if r is None else r for r in (fsync_rounds(model, s) for s in states)]
+        sgraph = search(lay, keys, mode=tables.mode, mirror=tables.mirror, gmove=tables.gmove,
+                        l3bad=tables.l3bad, l6=tables.l6)
+        rounds = compiled_fsync_rounds(sgraph.indptr, sgraph.indices, sgraph.flags, sgraph.initial, 10_000)
+        assert rounds.tolist() == [-1 if r is None else r for r in (fsync_rounds(model, s) for s in states)]
         elay = tables.epoch_layout(n)
         graph = search(elay, _epoch_starts(lay.array, elay.array, keys), mode=EPOCHS, mirror=tables.mirror,
                        gmove=tables.gmove, frame_shift=1)

@@ -192,14 +192,14 @@ def _scan_livelock(finder, model, graph: LazyGraph):
 
 # ---------------------------------------------------------------- epochs
 
-def _epochs(finder, model, tables, lay, keys: np.ndarray, n: int, limits: Limits, jobs: int) -> dict:
+def _epochs(finder, model, tables, lay, keys: np.ndarray, fsync: list, n: int, limits: Limits, jobs: int,
+            states: int) -> dict:
     """P4 (:func:`verifier.scans.batch_epochs`) on compiled graphs, for the distinct
-    initial states ``keys`` in order."""
+    initial states ``keys`` in order, whose FSYNC rounds are ``fsync`` (-1: never)."""
     for prop in ("P1", "P3"):
         v = next(iter(finder.found.get(prop, [])), None)
         if v is not None:
             return {"unavailable": f"{prop} fails at n = {v.n}: some schedules never gather"}
-    fsync = fsync_rounds(lay.array, keys, tables.mirror, tables.gmove, 0, tables.l3bad, tables.l6, 10_000).tolist()
     if model.scheduler == "fsync":
         if -1 in fsync:
             return {"unavailable": f"at n = {n}: a run never gathers"}
@@ -211,8 +211,9 @@ def _epochs(finder, model, tables, lay, keys: np.ndarray, n: int, limits: Limits
     else:
         elay = tables.epoch_layout(n)
         starts = _epoch_starts(lay.array, elay.array, keys)
+        # About 2.5 epoch states per state, 7 rounds each (sizes the arrays only).
         egraph = search(elay, starts, mode=EPOCHS, mirror=tables.mirror, gmove=tables.gmove, frame_shift=1,
-                        limits=limits, jobs=jobs)
+                        limits=limits, jobs=jobs, capacity=3 * states, edges_per_state=8)
         comp, order, start_of = _components(egraph, np.ones(egraph.states, dtype=bool))
         values, bounded = epoch_values(egraph.indptr, egraph.indices, egraph.labels, egraph.flags, comp,
                                        order, start_of)
@@ -242,8 +243,11 @@ def check_batch(spec, n: int, initial, wanted: frozenset, epochs_blocked: bool, 
         keys = np.zeros((len(initial), lay.words), dtype=np.uint64)
         for i, state in enumerate(initial):
             keys[i] = encode_groups(lay, state, tables.mirror)[0]
+    # Reachable states are about 6 times the initial ones and have about 8 rounds each
+    # (n <= 12, bench/results.md); an estimate only sizes the arrays.
     compiled = search(lay, keys, mode=tables.mode, mirror=tables.mirror, gmove=tables.gmove,
-                      l3bad=tables.l3bad, l6=tables.l6, limits=spec.limits, jobs=jobs, progress=progress)
+                      l3bad=tables.l3bad, l6=tables.l6, limits=spec.limits, jobs=jobs, progress=progress,
+                      capacity=8 * len(keys), edges_per_state=10)
     graph = LazyGraph(compiled, model, tables.mirror)
     finder = Finder(wanted, model, n)
     _scan_states(finder, model, graph)
@@ -252,9 +256,11 @@ def check_batch(spec, n: int, initial, wanted: frozenset, epochs_blocked: bool, 
     if "P3" in finder.wanted:
         _scan_livelock(finder, model, graph)
     sizes = (compiled.states, compiled.transitions)
-    keys = compiled.keys[np.array(graph.initial, dtype=np.int64)]
+    initial = np.array(graph.initial, dtype=np.int64)
+    keys = compiled.keys[initial]
+    fsync = fsync_rounds(compiled.indptr, compiled.indices, compiled.flags, initial, 10_000).tolist()
     del graph, compiled  # the epoch graph is the larger one; let the state graph go first
     epochs = None
     if spec.measure_epochs and not epochs_blocked:
-        epochs = _epochs(finder, model, tables, lay, keys, n, spec.limits, jobs)
+        epochs = _epochs(finder, model, tables, lay, keys, fsync, n, spec.limits, jobs, sizes[0])
     return BatchResult(len(keys), *sizes, finder.found, epochs)

@@ -231,8 +231,13 @@ class OutOfLayout(Exception):
 
 
 def search(lay, init_keys: np.ndarray, *, mode: int, mirror: bool, gmove, frame_shift: int = 0,
-           l3bad=None, l6=None, limits: Limits = Limits(), jobs: int = 1, progress=None) -> CompiledGraph:
+           l3bad=None, l6=None, limits: Limits = Limits(), jobs: int = 1, progress=None,
+           capacity: int | None = None, edges_per_state: int = 4) -> CompiledGraph:
     """Breadth-first search from ``init_keys`` (an ``(m, words)`` uint64 array).
+
+    ``capacity`` (states) and ``edges_per_state`` size the arrays at the start: an
+    estimate costs nothing where it is too large (pages never written are never
+    resident) and saves growing and copying where it is right.
 
     Raises
     ------
@@ -245,15 +250,15 @@ def search(lay, init_keys: np.ndarray, *, mode: int, mirror: bool, gmove, frame_
         l3bad = np.zeros_like(gmove, dtype=np.uint8)
         l6 = np.zeros_like(gmove, dtype=np.uint8)
     label_dtype = np.uint8 if mode == EPOCHS else np.int16
-    cap = max(1024, 2 * len(init_keys))
+    cap = max(1024, 2 * len(init_keys), capacity or 0)
     keys = np.zeros((cap, words), dtype=np.uint64)
     parent = np.zeros(cap, dtype=np.int32)
     parent_edge = np.zeros(cap, dtype=np.uint16)
     depth = np.zeros(cap, dtype=np.int32)
     flags = np.zeros(cap, dtype=np.uint16)
     indptr = np.zeros(cap + 1, dtype=np.int64)
-    indices = np.zeros(4 * cap, dtype=np.int32)
-    labels = np.zeros(4 * cap, dtype=label_dtype)
+    indices = np.zeros(edges_per_state * cap, dtype=np.int32)
+    labels = np.zeros(edges_per_state * cap, dtype=label_dtype)
     table = np.full(1 << max(11, (2 * cap - 1).bit_length()), -1, dtype=np.int32)
     initial = np.zeros(len(init_keys), dtype=np.int64)
     count = int(_add_initial(table, keys, 0, init_keys, words, parent, parent_edge, depth, initial))

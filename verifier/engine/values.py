@@ -11,9 +11,9 @@ are unbounded.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from .rounds import EXPANDED, FSYNC, GATHERED, state_rounds
+from .rounds import EXPANDED, GATHERED
 
 __all__ = ["epoch_values", "fsync_rounds"]
 
@@ -46,50 +46,40 @@ def epoch_values(indptr, indices, labels, flags, comp, order, start):
     return value, True
 
 
-@njit(cache=True, parallel=True)
-def fsync_rounds(lay, keys, mirror, gmove, frame_shift, l3bad, l6, limit):
-    """Rounds until gathered when everybody is activated every round, per state; -1 if
-    the run repeats a configuration first, or exceeds ``limit`` rounds
-    (:func:`verifier.epochs.fsync_rounds`)."""
-    n = lay[0]
-    words = lay[7]
-    out = np.full(len(keys), -1, dtype=np.int64)
-    blocks = 64
-    size = max(1, -(-len(keys) // blocks))
-    for b in prange(blocks):
-        ints = np.zeros((20, max(n + 1, 2)), dtype=np.int64)
-        occ = np.zeros((lay[4] + 4) * (2 * lay[2] + 5), dtype=np.uint8)
-        tmp = np.zeros(words, dtype=np.uint64)
-        near = np.zeros(max(n, 1) * max(n, 1), dtype=np.int64)
-        bad = np.zeros(3, dtype=np.int64)
-        seen = np.zeros((limit + 1, words), dtype=np.uint64)
-        succ = np.zeros((1, words), dtype=np.uint64)
-        labels = np.zeros(1, dtype=np.int16)
-        for i in range(b * size, min(len(keys), (b + 1) * size)):
-            for w in range(words):
-                seen[0, w] = keys[i, w]
-            rounds = 0
-            while True:
-                count, f = state_rounds(lay, seen[rounds], FSYNC, mirror, gmove, frame_shift, l3bad, l6,
-                                        ints, occ, tmp, near, succ, labels, 0, bad)
-                if f & GATHERED:
-                    out[i] = rounds
-                    break
-                if count <= 0 or rounds >= limit:
-                    break
-                repeated = False
-                for r in range(rounds + 1):
-                    same = True
-                    for w in range(words):
-                        if seen[r, w] != succ[0, w]:
-                            same = False
-                            break
-                    if same:
-                        repeated = True
-                        break
-                if repeated:
-                    break
-                rounds += 1
-                for w in range(words):
-                    seen[rounds, w] = succ[0, w]
+@njit(cache=True)
+def fsync_rounds(indptr, indices, flags, starts, limit):
+    """Rounds until gathered when everybody is activated every round, from each of ``starts``
+    in an SSYNC or FSYNC state graph; -1 if the run repeats a configuration first (or
+    needs more than ``limit`` rounds), as :func:`verifier.epochs.fsync_rounds` says.
+
+    The FSYNC round of a state is its last round in the graph: the one that moves
+    every robot that wants to (:class:`verifier.ssync.SsyncModel` lists the counts in
+    ``itertools.product`` order, all at their maximum last; FSYNC has only that one).
+    Following it is a walk in a functional graph, so every state's value is computed
+    once: 0 on a gathered state, -1 on a cycle or where nobody moves.
+    """
+    n = len(indptr) - 1
+    memo = np.full(n, -2, dtype=np.int64)  # -2: unknown, -3: on the current walk
+    path = np.empty(n, dtype=np.int64)
+    out = np.empty(len(starts), dtype=np.int64)
+    for q in range(len(starts)):
+        v = starts[q]
+        top = 0
+        while memo[v] == -2:
+            if flags[v] & GATHERED:
+                memo[v] = 0
+                break
+            if indptr[v + 1] == indptr[v]:
+                memo[v] = -1
+                break
+            memo[v] = -3
+            path[top] = v
+            top += 1
+            v = indices[indptr[v + 1] - 1]
+        value = -1 if memo[v] == -3 else memo[v]
+        while top:
+            top -= 1
+            value = value + 1 if 0 <= value < limit else -1
+            memo[path[top]] = value
+        out[q] = memo[starts[q]]
     return out
