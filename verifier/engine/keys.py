@@ -74,7 +74,7 @@ OUT_OF_BOUNDS = -(1 << 20)
 _N, _ABITS, _COFF, _ROW, _ROWS, _CBITS, _PER, _WORDS, _ROW_BITS = range(9)
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def robot_code(lay, c, h, attr):
     """The code of a robot at ``(c, h)`` relative to the anchor, or -1 if out of bounds."""
     if h < 0 or h >= lay[_ROWS]:
@@ -85,7 +85,7 @@ def robot_code(lay, c, h, attr):
     return (((h << lay[_ROW_BITS]) | k) << lay[_ABITS]) | attr
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def code_cell(lay, code):
     """``(c, h, attr)`` of a code."""
     attr = code & ((1 << lay[_ABITS]) - 1)
@@ -95,7 +95,7 @@ def code_cell(lay, code):
     return 2 * k - lay[_COFF] + (h & 1), h, attr
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def _sort(codes, n):
     for i in range(1, n):
         x = codes[i]

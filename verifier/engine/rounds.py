@@ -64,7 +64,7 @@ class Scratch:
         self.key = np.zeros(lay.words, dtype=np.uint64)
 
 
-@njit(cache=True, inline='always')
+@njit(cache=True)
 def _distance(c1, h1, c2, h2):
     dc = abs(c1 - c2)
     dh = abs(h1 - h2)
