@@ -13,7 +13,7 @@ result. Between chunks the Python driver grows the arrays, checks the limits
 Memory: a state costs ``8 * words`` bytes of key, 4 of parent, 2 of parent edge
 ordinal, 4 of depth, 2 of flags, 8 of CSR offset and about 8 of hash table
 (load at most 1/2, int32 slots); a transition costs 4 bytes of successor index
-and 2 (SSYNC, FSYNC: the transform) or 1 (epoch graph: the boundary flag) of label;
+and 2 of label (SSYNC, FSYNC: the transform; epoch graph: the boundary flag);
 arrays grow by half when full, so up to a third more is reserved.
 """
 
@@ -27,7 +27,7 @@ from numba import njit, prange
 
 from ..explore import Limits, SearchLimit
 from .keys import hash_key
-from .rounds import EPOCHS, MAX_ROUNDS, round_bound, state_rounds
+from .rounds import MAX_ROUNDS, round_bound, state_rounds
 
 __all__ = ["CompiledGraph", "search", "lookup"]
 
@@ -249,7 +249,9 @@ def search(lay, init_keys: np.ndarray, *, mode: int, mirror: bool, gmove, frame_
     if l3bad is None:
         l3bad = np.zeros_like(gmove, dtype=np.uint8)
         l6 = np.zeros_like(gmove, dtype=np.uint8)
-    label_dtype = np.uint8 if mode == EPOCHS else np.int16
+    # One label type for every mode: each kernel is compiled once (a cold compile is
+    # shorter), at a byte more per epoch-graph transition.
+    label_dtype = np.int16
     cap = max(1024, 2 * len(init_keys), capacity or 0)
     keys = np.zeros((cap, words), dtype=np.uint64)
     parent = np.zeros(cap, dtype=np.int32)
