@@ -33,7 +33,7 @@ def measure(what: str, n: int, jobs: int) -> dict:
     from verifier.rules import paper_table
     table = paper_table()
     if what in ("compiled", "python"):
-        run(table, max_robots=3, engine=what, jobs=jobs)  # load the JIT cache outside the timing
+        run(table, max_robots=5, engine=what, jobs=jobs)  # load the JIT cache outside the timing
         start = time.perf_counter()
         result = run(table, max_robots=n, engine=what, jobs=jobs)
         seconds = time.perf_counter() - start
@@ -47,7 +47,7 @@ def measure(what: str, n: int, jobs: int) -> dict:
             start = time.perf_counter()
             reference_first_violations(table, n)
         else:
-            run(table, max_robots=3)
+            run(table, max_robots=5)
             start = time.perf_counter()
             run(table, max_robots=n, properties=REFERENCE_PROPERTIES, jobs=jobs)
         return {"seconds": time.perf_counter() - start, "peak_mb": _peak_mb()}
@@ -57,7 +57,7 @@ def measure(what: str, n: int, jobs: int) -> dict:
         from verifier.engine.rounds import EPOCHS
         from verifier.engine.search import search
         from verifier.ssync import SsyncModel
-        run(table, max_robots=3)
+        run(table, max_robots=5)
         model = SsyncModel(table)
         tables = tables_of(model)
         lay, elay = tables.layout(n), tables.epoch_layout(n)
@@ -131,7 +131,7 @@ def main():
         f"{platform.python_version()}; every figure from a fresh process of one run of "
         f"`python bench/run.py --min-n {args.min_n} --max-n {args.max_n} --python-max-n {args.python_max_n} "
         f"--reference-max-n {args.reference_max_n} --throughput {args.throughput} --jobs {args.jobs}`. "
-        "Paper's table, SSYNC, one-axis, distinct vertices; JIT cache warm (loaded before the timing).", "",
+        "Paper's table, SSYNC, one-axis, distinct vertices; JIT cache warm (a run to n = 5 in the same process before the timing).", "",
         f"Cold compile of the compiled engine (empty numba cache, `verify --max-robots 3` as a whole process): "
         f"{cold['cold_s']:.1f} s; the same command with the cache warm: {cold['warm_s']:.1f} s.", "",
         "Whole runs, n = 1..n, every property including exact epochs (compiled: "
