@@ -21,8 +21,15 @@ from .checkpoint import CheckpointStore
 from .explore import Limits, explore
 from .fsync import FsyncModel
 from .rules import RuleTable
-from .scans import (Finder, InternalError, Violation, batch_epochs, scan_livelock, scan_polygon,
-                    scan_states)
+from .scans import (
+    Finder,
+    InternalError,
+    Violation,
+    batch_epochs,
+    scan_livelock,
+    scan_polygon,
+    scan_states,
+)
 from .ssync import SsyncModel
 
 __all__ = ["RunSpec", "BatchResult", "check_batch", "MODELS", "ENGINES", "BATCH_SIZE", "Checkpoint",

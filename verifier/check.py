@@ -16,8 +16,18 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-from .batches import (BATCH_SIZE, ENGINES, MODELS, NO_EPOCHS, BatchResult, Checkpoint, RunSpec, check_batch,
-                      merge_epochs, run_batches)
+from .batches import (
+    BATCH_SIZE,
+    ENGINES,
+    MODELS,
+    NO_EPOCHS,
+    BatchResult,
+    Checkpoint,
+    RunSpec,
+    check_batch,
+    merge_epochs,
+    run_batches,
+)
 from .explore import Limits, SearchLimit
 from .properties import PROPERTIES, PROPERTY_IDS
 from .rules import RuleTable

@@ -23,7 +23,7 @@ from .replay import ReplayError, replay
 from .trace import Swarm, build_trace, swarm_of_state
 
 __all__ = ["InternalError", "Violation", "Finder", "scan_states", "scan_polygon", "scan_livelock",
-           "batch_epochs", "epochs_record", "BY_ID"]
+           "batch_epochs", "epochs_record", "record_escape", "record_livelock", "BY_ID"]
 
 BY_ID = {p.id: p for p in PROPERTIES}
 
@@ -100,10 +100,15 @@ def scan_states(finder: Finder, model, graph):
 def scan_polygon(finder: Finder, model, graph):
     """P2 over the shared graph, then a shortest escape from the violating initial states."""
     extremes = reachable_extremes(graph)
+    record_escape(finder, model, graph, [i for i in graph.initial
+                                         if leaves_polygon(extremes[i], polygon_of(graph.states[i]))])
+
+
+def record_escape(finder: Finder, model, graph, leaving):
+    """Record P2 with the shortest escape from any of the initial states ``leaving`` (in
+    order; the earliest among equals), which are known to leave their polygon."""
     best = None
-    for i in graph.initial:
-        if not leaves_polygon(extremes[i], polygon_of(graph.states[i])):
-            continue
+    for i in leaving:
         found = escape_path(graph, i, None if best is None else len(best[1]) - 1)
         if found is not None and (best is None or len(found[0]) < len(best[1])):
             best = (i, found[0])
@@ -123,10 +128,16 @@ def scan_polygon(finder: Finder, model, graph):
 
 def scan_livelock(finder: Finder, model, graph):
     """The fair-cycle half of P3 (Theorem 2)."""
-    for component in livelock_components(graph, model.gathered):
-        entry = component[0]
+    record_livelock(finder, model, graph, livelock_components(graph, model.gathered))
+
+
+def record_livelock(finder: Finder, model, graph, components):
+    """Record P3 with a fair lasso through the first of ``components`` (candidate cycles,
+    soonest reached first, each listing its states soonest first) that holds a fair cycle."""
+    for component in components:
+        entry = int(component[0])
         start, prefix, swarm = model.label_path(graph, path_to(graph, entry))
-        members = {graph.states[i] for i in component}
+        members = {graph.states[int(i)] for i in component}
         fair = model.fair_cycle(members, swarm)
         if fair is None:
             continue

@@ -10,20 +10,17 @@ import sys
 
 from tqdm import tqdm
 
-from ..check import BATCH_SIZE, ENGINES, MODELS, run
+from ..check import BATCH_SIZE, run
 from ..engine import MAX_ROBOTS as ENGINE_MAX_ROBOTS
 from ..errors import ExitCode, InputError
-from ..grid import AGREEMENT_FRAMES
-from ..properties import PROPERTY_IDS
 from ..report import terminal_text, write_reports
 from ..rules import resolve_table
 from .common import (
     EXIT_CODES_HELP,
     _memory,
+    _model_options,
     _Parser,
     _positive,
-    _property_list,
-    _robot_count,
 )
 
 
@@ -89,14 +86,9 @@ def _check_parser() -> _Parser:
     p = _Parser(prog="verify", description="Exhaustively check a gathering algorithm for every "
                 "connected swarm of up to N robots.", epilog=EXIT_CODES_HELP,
                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N")
-    p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json")
-    p.add_argument("--scheduler", default="ssync", choices=tuple(MODELS))
-    p.add_argument("--agreement", default="one-axis", choices=tuple(AGREEMENT_FRAMES))
-    p.add_argument("--multiplicity", action="store_true",
-                   help="also start from n robots on k < n vertices (every vertex holding one or more)")
-    p.add_argument("--properties", type=_property_list, default=PROPERTY_IDS, metavar="P1,P2,...",
-                   help=f"check only these ({','.join(PROPERTY_IDS)}); the rest are 'not checked'")
+    _model_options(p, "the rest are 'not checked'",
+                   "compiled (numba kernels, default) or python (the readable reference path); "
+                   "ASYNC always runs on the python engine")
     p.add_argument("--report-dir", default="reports", metavar="DIR")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     p.add_argument("--quiet", action="store_true", help="print only the summary line")
@@ -113,9 +105,6 @@ def _check_parser() -> _Parser:
     p.add_argument("--batch-size", type=_positive, default=None, metavar="K",
                    help=f"check batches of K initial configurations, each explored on its own (python "
                         f"engine: default {BATCH_SIZE}; compiled engine: one graph per n unless given)")
-    p.add_argument("--engine", default="compiled", choices=ENGINES,
-                   help="compiled (numba kernels, default) or python (the readable reference path); "
-                        "ASYNC always runs on the python engine")
     p.add_argument("--checkpoint", metavar="DIR",
                    help="save finished batches in DIR; the same command run again resumes from them")
     p.add_argument("--max-memory", type=_memory, default=None, metavar="SIZE",

@@ -7,7 +7,9 @@ import sys
 
 from tqdm import tqdm
 
+from ..batches import ENGINES, MODELS
 from ..errors import InputError
+from ..grid import AGREEMENT_FRAMES
 from ..properties import PROPERTY_IDS
 
 EXIT_CODES_HELP = """exit status:
@@ -90,3 +92,17 @@ def _trace_parser(name: str, text: str) -> _Parser:
     p = _Parser(prog=f"verify {name}", description=text)
     p.add_argument("trace", metavar="TRACE.json")
     return p
+
+
+def _model_options(p, properties_help: str, engine_help: str):
+    """The options that say what is checked: robots, algorithm, scheduler, agreement,
+    multiplicity, properties, engine (``verify`` and ``verify mutants``)."""
+    p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N")
+    p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json")
+    p.add_argument("--scheduler", default="ssync", choices=tuple(MODELS))
+    p.add_argument("--agreement", default="one-axis", choices=tuple(AGREEMENT_FRAMES))
+    p.add_argument("--multiplicity", action="store_true",
+                   help="also start from n robots on k < n vertices (every vertex holding one or more)")
+    p.add_argument("--properties", type=_property_list, default=PROPERTY_IDS, metavar="P1,P2,...",
+                   help=f"check only these ({','.join(PROPERTY_IDS)}); {properties_help}")
+    p.add_argument("--engine", default="compiled", choices=ENGINES, help=engine_help)

@@ -8,16 +8,14 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from ..check import MODELS
 from ..errors import ExitCode, InputError
 from ..grid import AGREEMENT_FRAMES, MOVE_NAMES, is_connected, parse_view_key
 from ..impossibility import impossibility
 from ..mutants import mutants_document, mutants_text
 from ..picture import LEGEND, view_picture
 from ..promela import parse_configuration, promela_model
-from ..properties import PROPERTY_IDS
 from ..rules import is_invariant, resolve_table
-from .common import _Parser, _property_list, _robot_count, _side_by_side
+from .common import _model_options, _Parser, _side_by_side
 
 
 def cmd_mutants(args) -> int:
@@ -33,16 +31,7 @@ def cmd_mutants(args) -> int:
 def _mutants_parser() -> _Parser:
     p = _Parser(prog="verify mutants", description="Check every mirror-invariant single-view mutant: "
                 "each until every checked property is violated or N is reached.")
-    p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N")
-    p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json")
-    p.add_argument("--scheduler", default="ssync", choices=tuple(MODELS))
-    p.add_argument("--agreement", default="one-axis", choices=tuple(AGREEMENT_FRAMES))
-    p.add_argument("--multiplicity", action="store_true",
-                   help="also start from n robots on k < n vertices (every vertex holding one or more)")
-    p.add_argument("--properties", type=_property_list, default=PROPERTY_IDS, metavar="P1,P2,...",
-                   help=f"check only these ({','.join(PROPERTY_IDS)}); one column each")
-    p.add_argument("--engine", default="compiled", choices=("compiled", "python"),
-                   help="the exploration engine (default compiled); results do not depend on it")
+    _model_options(p, "one column each", "the exploration engine (default compiled); results do not depend on it")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     return p
 

@@ -18,8 +18,7 @@ from numba import njit
 from ..batches import BatchResult
 from ..epochs import EpochModel, witness_rounds
 from ..explore import Limits, path_to
-from ..polygon import escape_path
-from ..scans import Finder, epochs_record
+from ..scans import Finder, epochs_record, record_escape, record_livelock
 from ..trace import swarm_of_state
 from .animals import animal_cells
 from .extremes import own_extremes, reachable_extremes
@@ -142,22 +141,7 @@ def _scan_polygon(finder, model, graph: LazyGraph):
     o, e = own[initial], ext[initial]
     leaves = ((unbounded[initial] > 0) | (e[:, 0] < o[:, 0]) | (e[:, 1] > o[:, 1]) | (e[:, 2] > o[:, 2])
               | (e[:, 3] < o[:, 0]) | (e[:, 4] < -o[:, 1]))
-    best = None
-    for i in initial[leaves].tolist():
-        found = escape_path(graph, i, None if best is None else len(best[1]) - 1)
-        if found is not None and (best is None or len(found[0]) < len(best[1])):
-            best = (i, found[0])
-    if best is None:
-        return
-    i, labels = best
-    path = [(i, None)]
-    for label in labels:
-        here = path[-1][0]
-        j = next(j for j, lab in graph.edges[here] if lab == label)
-        path.append((j, label))
-    start_swarm, rounds, _ = model.label_path(graph, path)
-    finder.record("P2", "escape", "a robot leaves the bounding polygon of the initial configuration",
-                  start_swarm, rounds)
+    record_escape(finder, model, graph, initial[leaves].tolist())
 
 
 def _scan_livelock(finder, model, graph: LazyGraph):
@@ -177,17 +161,7 @@ def _scan_livelock(finder, model, graph: LazyGraph):
         members = members[np.lexsort((members, compiled.depth[members]))]
         found.append(members)
     found.sort(key=lambda m: (int(compiled.depth[m[0]]), int(m[0])))
-    for members in found:
-        entry = int(members[0])
-        start_swarm, prefix, swarm = model.label_path(graph, path_to(graph, entry))
-        fair = model.fair_cycle(graph.members(members), swarm)
-        if fair is None:
-            continue
-        lead, cycle = fair
-        rounds = prefix + list(lead) + list(cycle)
-        finder.record("P3", "livelock", "a cycle that a fair schedule follows forever without gathering",
-                      start_swarm, rounds, loop_back_to=len(prefix) + len(lead))
-        return
+    record_livelock(finder, model, graph, found)
 
 
 # ---------------------------------------------------------------- epochs

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-import numpy as np
 
 from .keys import decode_key, encode_groups
 from .rounds import EXPANDED
@@ -142,7 +141,3 @@ class LazyGraph:
                 out.append((j, label))
         self._edges[i] = out
         return out
-
-    def members(self, indices: np.ndarray) -> set:
-        """The python states of a set of indices."""
-        return {self.state(int(i)) for i in indices}

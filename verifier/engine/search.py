@@ -77,43 +77,40 @@ class CompiledGraph:
 
 
 @njit(cache=True)
-def lookup(table, keys, key, words):
+def _probe(table, keys, key, words):
+    """``(slot, index)``: the slot holding ``key`` and its state, or the empty slot where it
+    belongs and -1 (linear probing)."""
     mask = len(table) - 1
     slot = hash_key(key, words) & np.uint64(mask)
     while True:
         j = table[slot]
         if j < 0:
-            return -1
+            return slot, -1
         same = True
         for w in range(words):
             if keys[j, w] != key[w]:
                 same = False
                 break
         if same:
-            return j
+            return slot, j
         slot = (slot + np.uint64(1)) & np.uint64(mask)
+
+
+@njit(cache=True)
+def lookup(table, keys, key, words):
+    return _probe(table, keys, key, words)[1]
 
 
 @njit(cache=True)
 def _insert(table, keys, count, key, words):
     """Index of ``key``, adding it as state ``count`` if new; returns (index, added)."""
-    mask = len(table) - 1
-    slot = hash_key(key, words) & np.uint64(mask)
-    while True:
-        j = table[slot]
-        if j < 0:
-            for w in range(words):
-                keys[count, w] = key[w]
-            table[slot] = count
-            return count, True
-        same = True
-        for w in range(words):
-            if keys[j, w] != key[w]:
-                same = False
-                break
-        if same:
-            return j, False
-        slot = (slot + np.uint64(1)) & np.uint64(mask)
+    slot, j = _probe(table, keys, key, words)
+    if j >= 0:
+        return j, False
+    for w in range(words):
+        keys[count, w] = key[w]
+    table[slot] = count
+    return count, True
 
 
 @njit(cache=True)
