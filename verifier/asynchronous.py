@@ -23,8 +23,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 from .configuration import FRAME_NAMES, State, apply, canonical_state, vertices
-from .grid import OFFSETS, STAY, S, frame_move, view_at
 from .livelock import ProductNodes, cycle_through_boundary
+from .grid import OFFSETS, S, STAY, frame_move, view_at
 from .properties import bounds_of, distance, edge_depth_increased, width_increased
 from .rules import RuleTable, is_extreme
 from .ssync import SsyncModel

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from .grid import OFFSETS, STAY, S
+from .grid import OFFSETS, S, STAY
 from .rules import is_extreme
 
 __all__ = ["Property", "PROPERTIES", "PROPERTY_IDS", "distance", "deadlocked", "gathered_moves",

@@ -13,21 +13,8 @@ from pathlib import Path
 from typing import NamedTuple
 
 from .errors import InputError
-from .grid import (
-    AGREEMENT_FRAMES,
-    MOVE_NAMES,
-    NE,
-    NW,
-    SE,
-    STAY,
-    SW,
-    N,
-    S,
-    frame_move,
-    frame_view,
-    parse_view_key,
-    view_key,
-)
+from .grid import (AGREEMENT_FRAMES, MOVE_NAMES, N, NE, NW, S, SE, STAY, SW,
+                   frame_move, frame_view, parse_view_key, view_key)
 
 __all__ = [
     "RuleTable", "is_extreme", "named_positions", "paper_move", "paper_table",

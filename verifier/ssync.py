@@ -24,40 +24,13 @@ from __future__ import annotations
 from itertools import product
 from typing import NamedTuple
 
-from .configuration import (
-    FRAME_INDEX,
-    FRAME_NAMES,
-    Group,
-    State,
-    apply,
-    canonical_state,
-    is_gathered,
-    vertices,
-)
+from .configuration import FRAME_INDEX, FRAME_NAMES, Group, State, apply, canonical_state, is_gathered, vertices
 from .enumerate import compositions, fixed_configurations, mirror_classes
-from .grid import (
-    AGREEMENT_FRAMES,
-    OFFSETS,
-    STAY,
-    frame_move,
-    frame_view,
-    is_connected,
-    unpack,
-    view_at,
-)
+from .grid import (AGREEMENT_FRAMES, OFFSETS, STAY, frame_move, frame_view, is_connected, unpack, view_at)
 from .livelock import fair_cycle
-from .properties import (
-    bounds_of,
-    deadlocked,
-    edge_depth_increased,
-    edge_non_extreme_moves,
-    gathered_moves,
-    lost_neighbour,
-    lowest_edge_robot_moves_to_v1,
-    neighbourhoods,
-    top_layer_not_descending,
-    width_increased,
-)
+from .properties import (bounds_of, deadlocked, edge_depth_increased, edge_non_extreme_moves,
+                         gathered_moves, lost_neighbour, lowest_edge_robot_moves_to_v1, neighbourhoods,
+                         top_layer_not_descending, width_increased)
 from .rules import RuleTable, is_invariant
 from .trace import pick_robots, swarm_of_state
 

@@ -27,11 +27,11 @@ from numba import njit
 
 from ..enumerate import _lattice_window
 from ..grid import bit_of
+from . import MAX_ROBOTS
 
 __all__ = ["animal_cells"]
 
 _STRIDE_SHIFT = 5  # _STRIDE = 32 in verifier.grid
-_MAX_N = 14
 
 
 @njit(cache=True, inline="always")
@@ -201,8 +201,8 @@ def animal_cells(n: int, mirror: bool) -> np.ndarray:
     [1, 2, 7, 24, 99]
     """
     n = int(n)
-    if not 1 <= n <= _MAX_N:
-        raise ValueError(f"animal_cells supports 1 <= n <= {_MAX_N}, got {n}")
+    if not 1 <= n <= MAX_ROBOTS:
+        raise ValueError(f"animal_cells supports 1 <= n <= {MAX_ROBOTS}, got {n}")
     if n == 1:
         return np.zeros((1, 1, 2), np.int8)
     nbr, nbr_len, cell_c, cell_h = _tables(n)

@@ -26,7 +26,7 @@ from .graph import EngineMismatch, LazyGraph
 from .keys import canonical_key, decode_key, encode_groups, pack_codes, unpack_codes
 from .model import tables_of
 from .rounds import EPOCHS, EXPANDED, FLAG_NAMES, GATHERED, STEP_NAMES
-from .scc import members_by_component, tarjan
+from .scc import members_by_component, self_looped, tarjan
 from .search import search
 from .values import epoch_values, fsync_rounds
 
@@ -135,7 +135,7 @@ def _scan_polygon(finder, model, graph: LazyGraph):
     own = own_extremes(compiled.lay.array, compiled.keys)
     comp, order, start = _components(compiled, np.ones(compiled.states, dtype=bool))
     ext, unbounded = reachable_extremes(compiled.indptr, compiled.indices, compiled.labels, own, comp, order, start)
-    initial = np.array(graph.initial, dtype=np.int64)
+    initial = graph.initial
     # An initial state's polygon in its own coordinates: its columns, h from 0 (the anchor
     # row) to its top.
     o, e = own[initial], ext[initial]
@@ -151,10 +151,8 @@ def _scan_livelock(finder, model, graph: LazyGraph):
     candidate = (compiled.flags & (EXPANDED | GATHERED)) == EXPANDED
     comp, order, start = _components(compiled, candidate)
     sizes = np.diff(start)
-    rows = np.repeat(np.arange(compiled.states), np.diff(compiled.indptr))
     looped = np.zeros(len(sizes), dtype=bool)
-    selfloop = rows[(compiled.indices == rows) & candidate[rows]]
-    looped[comp[selfloop]] = True
+    looped[comp[self_looped(compiled.indptr, compiled.indices, candidate)]] = True
     found = []
     for k in np.flatnonzero((sizes > 1) | looped).tolist():
         members = order[start[k]:start[k + 1]]
@@ -230,7 +228,7 @@ def check_batch(spec, n: int, initial, wanted: frozenset, epochs_blocked: bool, 
     if "P3" in finder.wanted:
         _scan_livelock(finder, model, graph)
     sizes = (compiled.states, compiled.transitions)
-    initial = np.array(graph.initial, dtype=np.int64)
+    initial = graph.initial
     keys = compiled.keys[initial]
     fsync = fsync_rounds(compiled.indptr, compiled.indices, compiled.flags, initial, 10_000).tolist()
     del graph, compiled  # the epoch graph is the larger one; let the state graph go first

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
+import numpy as np
+
 
 from .keys import decode_key, encode_groups
 from .rounds import EXPANDED
@@ -24,44 +26,18 @@ class EngineMismatch(AssertionError):
     """The compiled and the python engine disagree about a state's rounds: a bug."""
 
 
-class _States(Sequence):
-    def __init__(self, graph):
+class _Lazy(Sequence):
+    """A sequence of the graph's length whose items ``item(i)`` computes on demand."""
+
+    def __init__(self, graph, item):
         self._graph = graph
+        self._item = item
 
     def __len__(self):
         return self._graph.compiled.states
 
     def __getitem__(self, i):
-        return self._graph.state(int(i))
-
-
-class _Edges(Sequence):
-    def __init__(self, graph):
-        self._graph = graph
-
-    def __len__(self):
-        return self._graph.compiled.states
-
-    def __getitem__(self, i):
-        return self._graph.edges_of(int(i))
-
-
-class _Parents(Sequence):
-    def __init__(self, graph):
-        self._graph = graph
-
-    def __len__(self):
-        return self._graph.compiled.states
-
-    def __getitem__(self, i):
-        g = self._graph.compiled
-        k = int(g.parent[i])
-        if k < 0:
-            return None
-        j, label = self._graph.edges_of(k)[int(g.parent_edge[i])]
-        if j != i:
-            raise EngineMismatch(f"the BFS-tree edge of state {i} leads to state {j}")
-        return (k, label)
+        return self._item(int(i))
 
 
 class _Index(Mapping):
@@ -104,13 +80,15 @@ class LazyGraph:
         self.mirror = mirror
         self._states: dict[int, tuple] = {}
         self._edges: dict[int, list] = {}
-        self.states = _States(self)
-        self.edges = _Edges(self)
-        self.parent = _Parents(self)
+        self.states = _Lazy(self, self.state)
+        self.edges = _Lazy(self, self.edges_of)
+        self.parent = _Lazy(self, self.parent_of)
         self.index = _Index(self)
         self.depth = compiled.depth
         self.expanded = (compiled.flags & EXPANDED) > 0
-        self.initial = list(dict.fromkeys(compiled.initial.tolist()))
+        # The distinct initial states, in the order they were given.
+        _, first = np.unique(compiled.initial, return_index=True)
+        self.initial = compiled.initial[np.sort(first)]
 
     @property
     def transitions(self) -> int:
@@ -121,6 +99,16 @@ class LazyGraph:
         if s is None:
             s = self._states[i] = decode_key(self.compiled.lay, self.compiled.keys[i])
         return s
+
+    def parent_of(self, i: int):
+        """``(k, label)`` of the BFS-tree edge into state ``i``, or None for an initial state."""
+        k = int(self.compiled.parent[i])
+        if k < 0:
+            return None
+        j, label = self.edges_of(k)[int(self.compiled.parent_edge[i])]
+        if j != i:
+            raise EngineMismatch(f"the BFS-tree edge of state {i} leads to state {j}")
+        return (k, label)
 
     def edges_of(self, i: int) -> list:
         out = self._edges.get(i)

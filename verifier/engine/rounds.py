@@ -28,7 +28,7 @@ from numba import njit
 
 from .keys import canonical_key, code_cell, unpack_codes
 
-__all__ = ["SSYNC", "FSYNC", "EPOCHS", "FLAG_NAMES", "STEP_NAMES", "Scratch", "MAX_ROUNDS"]
+__all__ = ["SSYNC", "FSYNC", "EPOCHS", "FLAG_NAMES", "STEP_NAMES", "scratch", "MAX_ROUNDS"]
 
 SSYNC, FSYNC, EPOCHS = 0, 1, 2
 
@@ -54,14 +54,13 @@ _DC = np.array([0, 1, 1, 0, -1, -1, 0], dtype=np.int64)
 _DH = np.array([2, 1, -1, -2, -1, 1, 0], dtype=np.int64)
 
 
-class Scratch:
-    """Per-thread work arrays for one layout (allocated once, reused for every state)."""
-
-    def __init__(self, lay):
-        n = lay.n
-        self.ints = np.zeros((20, n), dtype=np.int64)
-        self.occ = np.zeros((lay.rows + 4) * (2 * lay.coff + 5), dtype=np.uint8)
-        self.key = np.zeros(lay.words, dtype=np.uint64)
+@njit(cache=True)
+def scratch(lay):
+    """Work arrays for one thread: ``ints`` (rows of ``n + 1`` int64 for groups, moves,
+    robots, cells) and ``occ`` (the occupancy grid of :func:`_views`), reused for every state."""
+    ints = np.zeros((20, max(lay[0] + 1, 2)), dtype=np.int64)
+    occ = np.zeros((lay[4] + 4) * (2 * lay[2] + 5), dtype=np.uint8)
+    return ints, occ
 
 
 @njit(cache=True)

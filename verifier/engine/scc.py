@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["tarjan", "members_by_component"]
+__all__ = ["tarjan", "members_by_component", "self_looped"]
 
 
 @njit(cache=True)
@@ -83,6 +83,20 @@ def tarjan(indptr, indices, allowed):
                         break
                 ncomp += 1
     return comp, ncomp
+
+
+@njit(cache=True)
+def self_looped(indptr, indices, allowed):
+    """Whether each node (where ``allowed``) has an edge to itself."""
+    n = len(indptr) - 1
+    out = np.zeros(n, dtype=np.bool_)
+    for v in range(n):
+        if allowed[v]:
+            for e in range(indptr[v], indptr[v + 1]):
+                if indices[e] == v:
+                    out[v] = True
+                    break
+    return out
 
 
 @njit(cache=True)

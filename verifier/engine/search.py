@@ -27,7 +27,7 @@ from numba import njit, prange
 
 from ..explore import Limits, SearchLimit
 from .keys import hash_key
-from .rounds import MAX_ROUNDS, round_bound, state_rounds
+from .rounds import MAX_ROUNDS, round_bound, scratch, state_rounds
 
 __all__ = ["CompiledGraph", "search", "lookup"]
 
@@ -149,10 +149,8 @@ def _blocks(start, stop, parts):
 def _bounds_pass(lay, keys, start, stop, mode, gmove, frame_shift, bound):
     """Upper bounds on the rounds of states ``start..stop`` (0 for states not expanded)."""
     size, nblocks = _blocks(start, stop, 64)
-    n = lay[0]
     for b in prange(nblocks):
-        ints = np.zeros((20, max(n + 1, 2)), dtype=np.int64)
-        occ = np.zeros((lay[4] + 4) * (2 * lay[2] + 5), dtype=np.uint8)
+        ints, occ = scratch(lay)
         for i in range(start + b * size, min(stop, start + (b + 1) * size)):
             _, bound[i - start] = round_bound(lay, keys[i], mode, gmove, frame_shift, ints, occ)
 
@@ -165,15 +163,14 @@ def _rounds_pass(lay, keys, table, start, stop, mode, mirror, gmove, frame_shift
     n = lay[0]
     words = lay[7]
     for b in prange(nblocks):
-        ints = np.zeros((20, max(n + 1, 2)), dtype=np.int64)
-        occ = np.zeros((lay[4] + 4) * (2 * lay[2] + 5), dtype=np.uint8)
+        ints, occ = scratch(lay)
         tmp = np.zeros(words, dtype=np.uint64)
         near = np.zeros(max(n, 1) * max(n, 1), dtype=np.int64)
         bad_edge = np.zeros(3, dtype=np.int64)
         for i in range(start + b * size, min(stop, start + (b + 1) * size)):
             s = i - start
             base = offsets[s]
-            count, f = state_rounds(lay, keys[i], mode, mirror, gmove, frame_shift, l3bad, l6,  ints, occ,
+            count, f = state_rounds(lay, keys[i], mode, mirror, gmove, frame_shift, l3bad, l6, ints, occ,
                                     tmp, near, out_keys, out_labels, base, bad_edge)
             counts[s] = count
             flags[s] = f
@@ -289,15 +286,16 @@ def search(lay, init_keys: np.ndarray, *, mode: int, mirror: bool, gmove, frame_
                          offsets, out_keys, out_labels, found, counts, flags_in, bad)
             if counts.min(initial=0) < 0:
                 raise OutOfLayout("a successor lies outside the key layout")
-            need = count + int(counts.sum())
+            new_edges = int(counts.sum())
+            need = count + new_edges
             keys = _grow(keys, need)
             parent = _grow(parent, need)
             parent_edge = _grow(parent_edge, need)
             depth = _grow(depth, need)
             flags = _grow(flags, need)
             indptr = _grow(indptr, need + 1)
-            indices = _grow(indices, nedges + int(counts.sum()))
-            labels = _grow(labels, nedges + int(counts.sum()))
+            indices = _grow(indices, nedges + new_edges)
+            labels = _grow(labels, nedges + new_edges)
             if 2 * need > len(table):
                 table = _rehash(keys, count, 1 << (2 * need - 1).bit_length(), words)
             count, nedges = _insert_pass(la, keys, table, count, head, stop, offsets, out_keys, out_labels,
@@ -305,8 +303,6 @@ def search(lay, init_keys: np.ndarray, *, mode: int, mirror: bool, gmove, frame_
                                          indptr, indices, labels, nedges, bad_edges)
             count, nedges = int(count), int(nedges)
             head = stop
-            if limits.max_states is not None and count > limits.max_states:
-                raise SearchLimit(f"more than {limits.max_states} states")
             limits.check(count)
             if progress is not None:
                 progress(count)
