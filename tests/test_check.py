@@ -42,7 +42,8 @@ def test_cli_paper_json_document(tmp_path, capsys):
         ("paper", "ssync", "one-axis", False, 5)
     assert [r["n"] for r in doc["per_n"]] == [1, 2, 3, 4, 5]
     assert [r["initial_configurations"] for r in doc["per_n"]] == [1, 2, 7, 24, 99]
-    assert doc["per_n"][0] == {"n": 1, "initial_configurations": 1, "batches": 1, "states": 1, "transitions": 0,
+    assert doc["per_n"][0] == {"n": 1, "initial_configurations": 1, "batches": 1, "states": 1, "states_stored": 1,
+                               "transitions": 0,
                                "worst_epochs": 0, "worst_epochs_configuration": [[0, 0, 1]],
                                "fsync_worst_rounds": 0, "epoch_states": 1,
                                "seconds": doc["per_n"][0]["seconds"]}

@@ -53,6 +53,7 @@ def test_a_finished_batch_round_trips_exactly(tmp_path, extra, n):
     back = Checkpoint(tmp_path / "c", spec, False, PROPERTY_IDS, 100).load(n, 0, batch.initial)
     # repr tells a Counter from a dict, a tuple from a list, 1 from "1", and the order of keys.
     assert back == batch and repr(back) == repr(batch)
+    assert back.digests.dtype == batch.digests.dtype and (back.digests == batch.digests).all()
     assert all(isinstance(v, Violation) for vs in back.found.values() for v in vs)
     if "distribution" in batch.epochs:
         assert type(back.epochs["distribution"]) is Counter
@@ -60,8 +61,9 @@ def test_a_finished_batch_round_trips_exactly(tmp_path, extra, n):
         assert all(type(k) is int for k in back.epochs["distribution"])
     else:
         assert "never gather" in back.epochs["unavailable"] and "P3" in back.found
-    names = [p.name for p in (tmp_path / "c").iterdir()]
-    assert len(names) == 1 and re.fullmatch(rf"[0-9a-f]{{16}}-n{n}-b0\.json", names[0])
+    names = sorted(p.name for p in (tmp_path / "c").iterdir())
+    assert len(names) == 2 and all(re.fullmatch(rf"[0-9a-f]{{16}}-n{n}-b0\.{ext}", name)
+                                   for name, ext in zip(names, ("json", "npz")))
     # Another run (here: with multiplicity) does not see it.
     assert Checkpoint(tmp_path / "c", spec, True, PROPERTY_IDS, 100).load(n, 0) is None
 

@@ -10,11 +10,14 @@ among equals, so results never depend on how many processes ran them.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import multiprocessing
 from collections import Counter
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+
+import numpy as np
 
 from .asynchronous import AsyncModel
 from .checkpoint import CheckpointStore
@@ -33,7 +36,7 @@ from .scans import (
 from .ssync import SsyncModel
 
 __all__ = ["RunSpec", "BatchResult", "check_batch", "MODELS", "ENGINES", "BATCH_SIZE", "Checkpoint",
-           "run_batches", "merge_epochs", "NO_EPOCHS"]
+           "run_batches", "merge_epochs", "NO_EPOCHS", "distinct_states", "state_digests"]
 
 NO_EPOCHS = {"worst_epochs": None, "worst_epochs_configuration": None, "fsync_worst_rounds": None,
              "epoch_states": None}
@@ -63,19 +66,44 @@ class BatchResult:
     transitions: int
     found: dict
     epochs: dict | None
+    #: One row per state the batch stored (its key, or a 128-bit digest of a python
+    #: state), so that a run of several batches can count distinct states; None for a
+    #: whole n explored as one graph.
+    digests: np.ndarray | None = field(default=None, compare=False, repr=False)
+
+
+def state_digests(states) -> np.ndarray:
+    """A 128-bit digest (two uint64) of each python state's ``repr``: distinct states
+    collide with probability below 2**-64 for the largest runs (10**9 states)."""
+    out = np.zeros((len(states), 2), dtype=np.uint64)
+    for i, state in enumerate(states):
+        out[i] = np.frombuffer(hashlib.blake2b(repr(state).encode(), digest_size=16).digest(), dtype=np.uint64)
+    return out
+
+
+def distinct_states(batches: list[BatchResult]) -> int:
+    """The number of distinct states over ``batches`` (a state reachable from two batches
+    is stored by both)."""
+    if len(batches) == 1:
+        return batches[0].states
+    rows = np.concatenate([b.digests for b in batches])
+    return len(np.unique(rows.view(np.dtype((np.void, rows.dtype.itemsize * rows.shape[1]))).ravel()))
 
 
 def check_batch(spec: RunSpec, n: int, initial: list | None, wanted: frozenset, epochs_blocked: bool,
-                jobs: int = 1) -> BatchResult:
+                jobs: int = 1, searcher=None) -> BatchResult:
     """Explore from one batch of initial configurations and check every wanted property.
 
     With the compiled engine ``initial=None`` stands for every initial configuration
-    of ``n`` robots, and ``jobs`` threads expand states; the python engine needs the
-    configurations and runs in one thread.
+    of ``n`` robots, and ``jobs`` threads expand states (or ``searcher``, a
+    :class:`verifier.cluster.ClusterSearch`, on the workers of a cluster); the python
+    engine needs the configurations and runs in one thread.
     """
     if spec.engine == "compiled":
         from .engine.check import check_batch as compiled_batch
-        return compiled_batch(spec, n, initial, wanted, epochs_blocked, multiplicity=spec.multiplicity, jobs=jobs)
+        more = {} if searcher is None else {"searcher": searcher}
+        return compiled_batch(spec, n, initial, wanted, epochs_blocked, multiplicity=spec.multiplicity, jobs=jobs,
+                              **more)
     model = spec.model()
     graph = explore(model, initial, spec.limits)
     finder = Finder(wanted, model, n)
@@ -85,11 +113,12 @@ def check_batch(spec: RunSpec, n: int, initial: list | None, wanted: frozenset, 
     if "P3" in finder.wanted:
         scan_livelock(finder, model, graph)
     sizes = (len(graph.states), graph.transitions)
+    digests = state_digests(graph.states)
     epochs = None
     if spec.measure_epochs and not epochs_blocked:
         del graph  # the epoch graph is the larger one; let the state graph go first
         epochs = batch_epochs(finder, model, initial, n, spec.limits)
-    return BatchResult(len(initial), *sizes, finder.found, epochs)
+    return BatchResult(len(initial), *sizes, finder.found, epochs, digests)
 
 
 MODELS = {"ssync": SsyncModel, "fsync": FsyncModel, "async": AsyncModel}
@@ -190,7 +219,9 @@ class Checkpoint:
     (:mod:`verifier.checkpoint`; nothing is ever unpickled)."""
 
     def __init__(self, directory, spec: RunSpec, multiplicity: bool, properties, batch_size: int):
-        self.store = CheckpointStore(directory, repr((spec, multiplicity, tuple(properties), batch_size)))
+        # "digests": records of batches now carry their states' digests (older ones did not).
+        self.store = CheckpointStore(directory, repr((spec, multiplicity, tuple(properties), batch_size,
+                                                      "digests")))
 
     def load(self, n: int, i: int, initial: int | None = None) -> BatchResult | None:
         """Batch ``i`` of ``n`` if saved (of ``initial`` configurations, when given); None if not.
@@ -208,6 +239,11 @@ class Checkpoint:
         if initial is not None and batch.initial != initial:
             raise self.store.refuse(name, f"a batch of {batch.initial} initial configurations, "
                                           f"this run's has {initial}")
+        digests = record[1].get("digests")
+        if initial is not None:
+            if digests is None or digests.dtype != np.uint64 or digests.ndim != 2 or len(digests) != batch.states:
+                raise self.store.refuse(name, "not a finished batch: no digest for each of its states")
+            batch.digests = digests
         return batch
 
     def save(self, n: int, i: int, batch: BatchResult):
@@ -215,11 +251,11 @@ class Checkpoint:
         if _batch_of(json.loads(json.dumps(doc))) != batch:
             raise InternalError(f"batch {i} of n = {n} does not round-trip through JSON (a tuple or "
                                 "a non-str key in a trace?)")
-        self.store.save(f"n{n}-b{i}", doc)
+        self.store.save(f"n{n}-b{i}", doc, None if batch.digests is None else {"digests": batch.digests})
 
 
 
-def run_batches(spec, n, batches, wanted, blocked, jobs, checkpoint, progress, cluster=None):
+def run_batches(spec, n, batches, wanted, blocked, jobs, checkpoint, progress, cluster=None, searcher=None):
     results = [checkpoint.load(n, i, None if batch is None else len(batch)) if checkpoint else None
                for i, batch in enumerate(batches)]
     todo = [i for i, r in enumerate(results) if r is None]
@@ -240,7 +276,7 @@ def run_batches(spec, n, batches, wanted, blocked, jobs, checkpoint, progress, c
     if jobs <= 1 or len(todo) <= 1 or spec.engine == "compiled":
         # The compiled engine parallelises inside one batch, with threads.
         for i in todo:
-            done(i, check_batch(spec, n, batches[i], wanted, blocked, jobs))
+            done(i, check_batch(spec, n, batches[i], wanted, blocked, jobs, searcher))
         return results
     with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork")) as pool:
         futures = {pool.submit(check_batch, spec, n, batches[i], wanted, blocked): i for i in todo}

@@ -25,9 +25,11 @@ from .batches import (
     Checkpoint,
     RunSpec,
     check_batch,
+    distinct_states,
     merge_epochs,
     run_batches,
 )
+from .errors import WorkerLost
 from .explore import Limits, SearchLimit
 from .properties import PROPERTIES, PROPERTY_IDS
 from .rules import RuleTable
@@ -58,6 +60,8 @@ class RunResult:
     epochs_distribution: dict[int, int] | None = None
     #: A schedule attaining the worst case at the largest n with epochs (a P4 trace).
     witness: dict | None = None
+    #: With a partitioned cluster run: n -> per worker, states owned, bytes sent and received.
+    cluster_stats: dict[int, list[dict]] = field(default_factory=dict)
 
     @property
     def status(self) -> str:
@@ -74,20 +78,28 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
         progress=None) -> RunResult:
     """Check ``table`` for every n up to ``max_robots`` under ``scheduler`` (SPEC §5).
 
-    The compiled engine explores each n as one graph with ``jobs`` threads; the
-    python engine (and either engine given ``batch_size`` or ``cluster``) checks
-    batches of ``batch_size`` initial configurations (default :data:`BATCH_SIZE`),
-    in ``jobs`` processes (python engine) or on the workers of ``cluster`` (a
-    ``distributed.Client``). With ``checkpoint`` (a directory) finished batches
-    are saved and a rerun of the same command resumes from them.
-    ``progress(n, batches done, batches)`` is called as batches finish.
+    The compiled engine explores each n as one graph, with ``jobs`` threads or, given
+    ``cluster`` (a ``distributed.Client``), partitioned over the cluster's workers by
+    a hash of each state (:mod:`verifier.cluster`; ``cluster_stats[n]`` then gets the
+    per-worker figures). The python engine (and the compiled one given
+    ``batch_size``) checks batches of ``batch_size`` initial configurations (default
+    :data:`BATCH_SIZE`), in ``jobs`` processes or as tasks on ``cluster``. With
+    ``checkpoint`` (a directory) finished batches are saved and a rerun of the same
+    command resumes from them. ``progress(n, batches done, batches)`` is called as
+    batches finish.
     """
     if engine not in ENGINES:
         raise ValueError(f"unknown engine {engine!r}")
     model = MODELS[scheduler](table, agreement, symmetry)
     if scheduler == "async":
         engine = "python"
-    one_graph = engine == "compiled" and batch_size is None and cluster is None
+    one_graph = engine == "compiled" and batch_size is None
+    searcher = None
+    if one_graph and cluster is not None:
+        from .cluster import ClusterSearch
+        searcher = ClusterSearch(cluster)
+        result_stats = searcher.stats
+        cluster = None
     batch_size = batch_size or BATCH_SIZE
     spec = RunSpec(table, scheduler, agreement, symmetry,
                    "P4" in properties and "P4" not in model.not_applicable, Limits(max_states, max_memory),
@@ -97,6 +109,8 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
     result = RunResult(table, model.scheduler, agreement, multiplicity, max_robots, tuple(properties),
                        mirror_reduced=model.mirror, frames_explicit=model.frames_explicit,
                        not_applicable=dict(model.not_applicable))
+    if searcher is not None:
+        result.cluster_stats = result_stats
     try:
         for n in range(1, max_robots + 1):
             started = time.perf_counter()
@@ -111,7 +125,7 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
             if blocked and not result.epochs_unavailable:
                 v = result.violations.get("P1") or result.violations["P3"]
                 result.epochs_unavailable = f"{v.prop} fails at n = {v.n}: some schedules never gather"
-            done = run_batches(spec, n, batches, wanted, blocked, jobs, store, progress, cluster)
+            done = run_batches(spec, n, batches, wanted, blocked, jobs, store, progress, cluster, searcher)
             found: dict[str, list] = {}
             for batch in done:
                 for prop, violations in batch.found.items():
@@ -125,7 +139,8 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
                                             key=lambda item: (item[1].n, PROPERTY_IDS.index(item[0]))))
             result.per_n.append({"n": n, "initial_configurations": sum(b.initial for b in done),
                                  "batches": len(batches),
-                                 "states": sum(b.states for b in done),
+                                 "states": distinct_states(done),
+                                 "states_stored": sum(b.states for b in done),
                                  "transitions": sum(b.transitions for b in done),
                                  **epochs, "seconds": round(time.perf_counter() - started, 3)})
             if stop_at_first and result.violations:
@@ -138,6 +153,8 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
         result.incomplete = f"out of memory at n = {n}"
     except KeyboardInterrupt:
         result.incomplete = f"interrupted at n = {n}"
+    except WorkerLost as exc:
+        result.incomplete = str(exc)
     return result
 
 

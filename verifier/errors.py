@@ -1,8 +1,9 @@
-"""Exit codes (SPEC §9) and the one error type that the CLI turns into a one-line message."""
+"""Exit codes (SPEC §9), the error type that the CLI turns into a one-line message, and
+the loss of a cluster worker (which ends a run incomplete)."""
 
 from enum import IntEnum
 
-__all__ = ["ExitCode", "InputError"]
+__all__ = ["ExitCode", "InputError", "WorkerLost"]
 
 
 class ExitCode(IntEnum):
@@ -16,3 +17,8 @@ class ExitCode(IntEnum):
 
 class InputError(Exception):
     """Bad input from the user: the CLI prints the message on one line and exits 2."""
+
+
+class WorkerLost(Exception):
+    """A cluster worker left during a search and it could not be started again
+    (:mod:`verifier.cluster`); the message names the worker and the n."""

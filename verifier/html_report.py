@@ -91,9 +91,11 @@ def index_html(doc: dict, violations: dict, witness: dict | None, directory: Pat
                      "" if p["first_violation_n"] is None else str(p["first_violation_n"]), link))
     parts.append(_table(("property", "the paper's claim", "status", "first n", "counterexample"), rows))
     parts.append("<h2>Search</h2>")
-    parts.append(_table(("n", "initial configurations", "states", "transitions", "seconds"),
+    twice = any(r["states_stored"] != r["states"] for r in doc["per_n"])
+    parts.append(_table(("n", "initial configurations", "states", "transitions", "seconds")
+                        + (("states stored",) if twice else ()),
                         [(r["n"], r["initial_configurations"], r["states"], r["transitions"], r["seconds"])
-                         for r in doc["per_n"]]))
+                         + ((r["states_stored"],) if twice else ()) for r in doc["per_n"]]))
     epochs = doc.get("epochs")
     if epochs:
         parts.append("<h2>Worst-case epochs</h2><p>Exact maximum over all schedules of the epoch in which "

@@ -98,6 +98,11 @@ def _per_n_rows(result: RunResult) -> list[tuple]:
             for r in result.per_n]
 
 
+def _stored_twice(result: RunResult) -> bool:
+    """Whether some n stored a state more than once (batches explored on their own)."""
+    return any(r["states_stored"] != r["states"] for r in result.per_n)
+
+
 def _property_table_rows(doc: dict) -> list[tuple]:
     rows = []
     for pid, p in doc["properties"].items():
@@ -115,9 +120,12 @@ def _setting(result: RunResult) -> str:
 
 def markdown(result: RunResult, doc: dict) -> str:
     lines = [f"# Verification of {result.table.name!r}", "", _setting(result) + ".", "",
-             "| n | initial configurations | states | transitions | seconds |",
-             "|---|---|---|---|---|"]
-    lines += ["| " + " | ".join(map(str, row)) + " |" for row in _per_n_rows(result)]
+             "| n | initial configurations | states | transitions | seconds |"
+             + (" states stored |" if _stored_twice(result) else ""),
+             "|---|---|---|---|---|" + ("---|" if _stored_twice(result) else "")]
+    for row, r in zip(_per_n_rows(result), result.per_n):
+        lines.append("| " + " | ".join(map(str, row)) + " |"
+                     + (f" {r['states_stored']} |" if _stored_twice(result) else ""))
     lines += ["", "| property | claim | status | first n | trace |", "|---|---|---|---|---|"]
     lines += ["| " + " | ".join(row) + " |" for row in _property_table_rows(doc)]
     epochs = _epochs_rows(result)
@@ -171,9 +179,11 @@ def terminal_text(result: RunResult, doc: dict, report_dir: str) -> str:
              "reduction: translation" + (", mirror" if result.mirror_reduced else "")
              + ("; frames explicit (table not frame-invariant)" if result.frames_explicit
                 else "; frames irrelevant (table frame-invariant)"), "",
-             f"{'n':>3}  {'initial configurations':>22}  {'states':>10}  {'transitions':>12}  {'seconds':>8}"]
-    for n, init, states, trans, secs in _per_n_rows(result):
-        lines.append(f"{n:>3}  {init:>22}  {states:>10}  {trans:>12}  {secs:>8}")
+             f"{'n':>3}  {'initial configurations':>22}  {'states':>10}  {'transitions':>12}  {'seconds':>8}"
+             + (f"  {'states stored':>13}" if _stored_twice(result) else "")]
+    for (n, init, states, trans, secs), r in zip(_per_n_rows(result), result.per_n):
+        lines.append(f"{n:>3}  {init:>22}  {states:>10}  {trans:>12}  {secs:>8}"
+                     + (f"  {r['states_stored']:>13}" if _stored_twice(result) else ""))
     lines += ["", f"{'property':<9} {'claim':<17} {'status':<28} {'first n':>7}  trace"]
     for pid, lemma, status, first, trace in _property_table_rows(doc):
         where = f"{report_dir}/{trace}" if trace.startswith("traces/") else trace

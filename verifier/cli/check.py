@@ -72,6 +72,9 @@ def cmd_check(args) -> int:
                      engine=args.engine,
                      checkpoint=args.checkpoint, cluster=cluster, progress=update)
     doc = write_reports(result, args.report_dir)
+    if result.cluster_stats:
+        from ..cluster import balance_text
+        print(balance_text(result.cluster_stats), file=sys.stderr)
     if args.json:
         print(json.dumps(doc, indent=2))
     elif args.quiet:
@@ -100,8 +103,9 @@ def _check_parser() -> _Parser:
                    help="threads of the compiled engine, or processes checking batches with the python "
                         "engine (default: all cores); results do not depend on it")
     p.add_argument("--cluster", metavar="local|tcp://HOST:PORT",
-                   help="check batches on dask.distributed workers (extra [cluster]); 'local' starts "
-                        "--jobs workers here")
+                   help="explore on dask.distributed workers (extra [cluster]), each state owned by one "
+                        "worker (compiled engine; batches with --batch-size or the python engine); "
+                        "'local' starts --jobs workers here")
     p.add_argument("--batch-size", type=_positive, default=None, metavar="K",
                    help=f"check batches of K initial configurations, each explored on its own (python "
                         f"engine: default {BATCH_SIZE}; compiled engine: one graph per n unless given)")

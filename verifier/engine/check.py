@@ -165,7 +165,7 @@ def _scan_livelock(finder, model, graph: LazyGraph):
 # ---------------------------------------------------------------- epochs
 
 def _epochs(finder, model, tables, lay, keys: np.ndarray, fsync: list, n: int, limits: Limits, jobs: int,
-            states: int) -> dict:
+            states: int, searcher=search) -> dict:
     """P4 (:func:`verifier.scans.batch_epochs`) on compiled graphs, for the distinct
     initial states ``keys`` in order, whose FSYNC rounds are ``fsync`` (-1: never)."""
     for prop in ("P1", "P3"):
@@ -184,7 +184,7 @@ def _epochs(finder, model, tables, lay, keys: np.ndarray, fsync: list, n: int, l
         elay = tables.epoch_layout(n)
         starts = _epoch_starts(lay.array, elay.array, keys)
         # About 2.5 epoch states per state, 7 rounds each (sizes the arrays only).
-        egraph = search(elay, starts, mode=EPOCHS, mirror=tables.mirror, gmove=tables.gmove, frame_shift=1,
+        egraph = searcher(elay, starts, mode=EPOCHS, mirror=tables.mirror, gmove=tables.gmove, frame_shift=1,
                         limits=limits, jobs=jobs, capacity=3 * states, edges_per_state=8)
         comp, order, start_of = _components(egraph, np.ones(egraph.states, dtype=bool))
         values, bounded = epoch_values(egraph.indptr, egraph.indices, egraph.labels, egraph.flags, comp,
@@ -203,9 +203,11 @@ def _epochs(finder, model, tables, lay, keys: np.ndarray, fsync: list, n: int, l
 
 
 def check_batch(spec, n: int, initial, wanted: frozenset, epochs_blocked: bool, *, multiplicity: bool = False,
-                jobs: int = 1, progress=None):
+                jobs: int = 1, progress=None, searcher=search):
     """:func:`verifier.batches.check_batch` with the compiled engine; ``initial=None`` means
-    every initial configuration of ``n`` robots (one graph for the whole n)."""
+    every initial configuration of ``n`` robots (one graph for the whole n). ``searcher``
+    explores (:func:`~verifier.engine.search.search`, or the same on a cluster,
+    :class:`verifier.cluster.ClusterSearch`)."""
     model = spec.model()
     tables = tables_of(model)
     lay = tables.layout(n)
@@ -217,7 +219,7 @@ def check_batch(spec, n: int, initial, wanted: frozenset, epochs_blocked: bool, 
             keys[i] = encode_groups(lay, state, tables.mirror)[0]
     # Reachable states are about 6 times the initial ones and have about 8 rounds each
     # (n <= 12, bench/results.md); an estimate only sizes the arrays.
-    compiled = search(lay, keys, mode=tables.mode, mirror=tables.mirror, gmove=tables.gmove,
+    compiled = searcher(lay, keys, mode=tables.mode, mirror=tables.mirror, gmove=tables.gmove,
                       l3bad=tables.l3bad, l6=tables.l6, limits=spec.limits, jobs=jobs, progress=progress,
                       capacity=8 * len(keys), edges_per_state=10)
     graph = LazyGraph(compiled, model, tables.mirror)
@@ -228,11 +230,13 @@ def check_batch(spec, n: int, initial, wanted: frozenset, epochs_blocked: bool, 
     if "P3" in finder.wanted:
         _scan_livelock(finder, model, graph)
     sizes = (compiled.states, compiled.transitions)
+    # A batch among several: its keys, to count distinct states over the batches.
+    digests = None if initial is None else compiled.keys.copy()
     initial = graph.initial
     keys = compiled.keys[initial]
     fsync = fsync_rounds(compiled.indptr, compiled.indices, compiled.flags, initial, 10_000).tolist()
     del graph, compiled  # the epoch graph is the larger one; let the state graph go first
     epochs = None
     if spec.measure_epochs and not epochs_blocked:
-        epochs = _epochs(finder, model, tables, lay, keys, fsync, n, spec.limits, jobs, sizes[0])
-    return BatchResult(len(keys), *sizes, finder.found, epochs)
+        epochs = _epochs(finder, model, tables, lay, keys, fsync, n, spec.limits, jobs, sizes[0], searcher)
+    return BatchResult(len(keys), *sizes, finder.found, epochs, digests)
