@@ -17,7 +17,10 @@ and 14.
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import resource
+import subprocess
 import sys
 import time
 
@@ -27,7 +30,6 @@ sys.path.insert(0, os.path.dirname(HERE))
 import distributed  # noqa: E402
 
 from verifier.check import run  # noqa: E402
-from verifier.explore import resident_memory  # noqa: E402
 from verifier.rules import paper_table  # noqa: E402
 
 TITLE = "## Hash-partitioned exploration on dask.distributed (`python bench/cluster.py`)"
@@ -36,19 +38,33 @@ TITLE = "## Hash-partitioned exploration on dask.distributed (`python bench/clus
 GROWTH = 5.3
 
 
-def _timed(**kwargs):
+def _measure(n: int, how: str, workers: int) -> dict:
+    """One configuration, in this (fresh) process: ``how`` is ``one`` (one process, 2
+    threads), ``batches`` (batches of 20,000 on ``workers`` workers) or ``partitioned``."""
+    client = None
+    if how != "one":
+        cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                           dashboard_address=None)
+        client = distributed.Client(cluster)
+    options = {"jobs": 2} if client is None else {"jobs": 1, "cluster": client}
+    if how == "batches":
+        options["batch_size"] = 20000
+    run(paper_table(), max_robots=5, **options)  # every process loads the kernels
+    # Peaks net of what the processes hold before the measured run (interpreter, numba, dask).
+    base = (_peak(), _peak(client) if client is not None else 0)
     started = time.perf_counter()
-    result = run(paper_table(), **kwargs)
+    result = run(paper_table(), max_robots=n, **options)
+    wall = time.perf_counter() - started
     assert result.status == "holds", result.incomplete
-    return result, time.perf_counter() - started
-
-
-def _cluster(workers):
-    cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                       dashboard_address=None)
-    client = distributed.Client(cluster)
-    run(paper_table(), max_robots=5, cluster=client)  # every worker loads the kernels
-    return cluster, client
+    last = result.per_n[-1]
+    out = {"n": n, "how": how, "size": workers, "wall": wall, "last": last["seconds"], "states": last["states"],
+           "stored": last["states_stored"], "batches": last["batches"], "epoch_states": last["epoch_states"],
+           "workers": result.cluster_stats.get(n), "driver_peak": _peak() - base[0],
+           "worker_peak": _peak(client) - base[1] if client is not None else None}
+    if client is not None:
+        client.close()
+        cluster.close()
+    return out
 
 
 def main():
@@ -56,34 +72,26 @@ def main():
     parser.add_argument("--ns", default="10,11")
     parser.add_argument("--workers", default="1,2,4")
     parser.add_argument("--out", default=os.path.join(HERE, "results.md"))
+    parser.add_argument("--child", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.child:
+        print(json.dumps(_measure(*json.loads(args.child))))
+        return
     ns = [int(x) for x in args.ns.split(",")]
     workers = [int(x) for x in args.workers.split(",")]
-    run(paper_table(), max_robots=5)
     rows = []
     for n in ns:
-        one, wall = _timed(max_robots=n, jobs=2)
-        last = one.per_n[-1]
-        rows.append({"n": n, "how": "one process, 2 threads", "wall": wall, "last": last["seconds"],
-                     "states": last["states"], "stored": last["states_stored"], "workers": None,
-                     "peak": resident_memory()})
-        base = rows[-1]
-        cluster, client = _cluster(2)
-        with cluster, client:
-            batched, wall = _timed(max_robots=n, jobs=1, cluster=client, batch_size=20000)
-        last = batched.per_n[-1]
-        rows.append({"n": n, "how": f"batch cluster, 2 workers, {last['batches']} batches", "wall": wall,
-                     "last": last["seconds"], "states": last["states"], "stored": last["states_stored"],
-                     "workers": None, "base": base})
-        for w in workers:
-            cluster, client = _cluster(w)
-            with cluster, client:
-                part, wall = _timed(max_robots=n, jobs=1, cluster=client)
-            last = part.per_n[-1]
-            rows.append({"n": n, "how": f"partitioned, {w} worker" + ("s" if w > 1 else ""), "wall": wall,
-                         "last": last["seconds"], "states": last["states"], "stored": last["states_stored"],
-                         "workers": part.cluster_stats[n], "base": base, "epoch_states": last["epoch_states"],
-                         "transitions": last["transitions"]})
+        for how, size in [("one", 1), ("batches", 2)] + [("partitioned", w) for w in workers]:
+            done = subprocess.run([sys.executable, __file__, "--child", json.dumps([n, how, size])],
+                                  capture_output=True, text=True, check=True)
+            r = json.loads(done.stdout.splitlines()[-1])
+            r["label"] = {"one": "one process, 2 threads",
+                          "batches": f"batch cluster, {size} workers, {r['batches']} batches",
+                          "partitioned": f"partitioned, {size} worker" + ("s" if size > 1 else "")}[how]
+            if how != "one":
+                r["base"] = rows[-1]["base"] if "base" in rows[-1] else rows[-1]
+            rows.append(r)
+            print(f"n = {n}, {r['label']}: {r['wall']:.1f} s", file=sys.stderr)
     lines = [TITLE, "",
              f"Machine: 2 cores, 24 GiB; paper's table, SSYNC, every property with exact epochs; "
              f"`python bench/cluster.py --ns {args.ns} --workers {args.workers}`, all rows measured in "
@@ -94,6 +102,7 @@ def main():
              "states per worker | MiB sent per worker |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
+        r["how"] = r["label"]
         owned = sent = "-"
         if r["workers"]:
             owned = " / ".join(f"{w['states']:,}" for w in r["workers"])
@@ -104,8 +113,11 @@ def main():
     lines += ["", *_model(rows, ns[-1]), ""]
     text = "\n".join(lines)
     print(text)
-    with open(args.out, encoding="utf-8") as fh:
-        old = fh.read()
+    try:
+        with open(args.out, encoding="utf-8") as fh:
+            old = fh.read()
+    except FileNotFoundError:
+        old = ""
     if TITLE in old:
         start = old.index(TITLE)
         end = old.find("\n## ", start + len(TITLE))
@@ -114,25 +126,42 @@ def main():
         fh.write(old.rstrip("\n") + "\n\n" + text)
 
 
+def _peak(client=None) -> int:
+    """Peak resident bytes of this process, or the largest over the workers of ``client``."""
+    if client is None:
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    return max(client.run(lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024).values())
+
+
 def _model(rows, n):
-    """A cost model from the largest n: worker time per state expanded, bytes per state
-    shipped and held, driver time per state (gather and the global analyses)."""
-    parts = [r for r in rows if r["n"] == n and r["workers"]]
-    one = next(r for r in rows if r["n"] == n and r["how"].startswith("one process"))
-    single = next(r for r in parts if len(r["workers"]) == 1)
-    states = single["states"] + single["epoch_states"]
-    sent = max(sum(w["bytes_sent"] for w in r["workers"]) for r in parts) / states
-    per_state = single["last"] / states
-    lines = [f"Cost model, fitted at n = {n} ({states:,} states of state and epoch graph): one worker "
-             f"takes {per_state * 1e6:.1f} µs per state for the whole n (expansion, exchange, gather "
-             f"and the driver's analyses together); the workers ship {sent:.0f} bytes per state "
-             f"(keys and discovery codes out, global indices back). The driver holds the gathered "
-             f"graph: {one['peak'] / 2**20 / one['states']:.0f}... bytes per state at the peak of the "
-             f"one-process run are the bound (bench/results.md: 13.5 GB at n = 12, about 270 bytes "
-             f"a state with its epoch graph). Projection (states x{GROWTH} per robot):", "",
-             "| n | states (state graph) | driver memory | memory per worker, 8 / 32 workers | "
-             "hours, 8 / 32 workers (expansion only) | hours at the driver |",
-             "|---|---|---|---|---|---|"]
+    """A cost model fitted at the largest n with one worker: worker seconds per state (the
+    expansion and exchange, which divide over the workers), driver seconds per state (the
+    gather and the one-process analyses, which do not), and the bytes per state held by
+    the driver and by the workers at their peaks."""
+    one = next(r for r in rows if r["n"] == n and r["how"].startswith("partitioned, 1 "))
+    states = one["states"] + one["epoch_states"]
+    work = sum(w["seconds"] for w in one["workers"]) / states
+    driver = max(one["last"] - sum(w["seconds"] for w in one["workers"]), 0) / states
+    # The epoch graph is the larger one and is held alone (the state graph is let go first).
+    driver_bytes = one["driver_peak"] / one["epoch_states"]
+    worker_bytes = one["worker_peak"] / one["epoch_states"]
+    lines = [f"Cost model, fitted at n = {n} with one worker ({states:,} states in the state and epoch "
+             f"graphs): the workers spend {work * 1e6:.2f} µs per state (expansion, hashing, exchange; "
+             f"this divides over the workers), the driver {driver * 1e6:.2f} µs per state (waiting on "
+             f"levels, gathering, components, extremes, epochs, traces; this does not). Peak memory: "
+             f"{driver_bytes:.0f} bytes per epoch-graph state at the driver (it holds the gathered "
+             f"graph), {worker_bytes:.0f} at the one worker (it holds every part; with W workers, "
+             f"1/W of that plus its share of a level's batches). Projection with states x{GROWTH} "
+             f"per robot from n = {n} (n = 12 measured: 50.3 M states):", "",
+             "| n | states | epoch states | driver memory | memory per worker, 8 / 32 workers | "
+             "hours, 8 / 32 workers |", "|---|---|---|---|---|---|"]
+    for m in (13, 14):
+        scale = GROWTH ** (m - n)
+        s, e = one["states"] * scale, one["epoch_states"] * scale
+        hours = [((s + e) * (work / w + driver)) / 3600 for w in (8, 32)]
+        lines.append(f"| {m} | {s / 1e6:,.0f} M | {e / 1e6:,.0f} M | {e * driver_bytes / 2**30:,.0f} GiB | "
+                     f"{e * worker_bytes / 8 / 2**30:,.0f} / {e * worker_bytes / 32 / 2**30:,.0f} GiB | "
+                     f"{hours[0]:.1f} / {hours[1]:.1f} |")
     return lines
 
 

@@ -81,8 +81,9 @@ def test_every_partition_numbers_states_like_one_process(table, scheduler):
                     with pytest.raises(OutOfLayout):
                         partitioned_search(InProcess(2), lay, keys, **kwargs)
                     continue
-                for parts in (1, 2, 3, 4):
-                    graph, stats = partitioned_search(InProcess(parts), lay, keys, **kwargs)
+                for parts, chunk in ((1, 1 << 20), (2, 1 << 20), (3, 5), (4, 1)):
+                    # Small chunks: several exchanges per level.
+                    graph, stats = partitioned_search(InProcess(parts), lay, keys, chunk=chunk, **kwargs)
                     assert_same_graph(one, graph)
                     # Nothing is stored twice: the parts' states add up to the graph's.
                     assert sum(s["states"] for s in stats) == one.states

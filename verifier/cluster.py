@@ -34,7 +34,7 @@ import uuid
 import numpy as np
 from tqdm import tqdm
 
-from .engine.partition import NO_BAD, STEP_CHECKS, Partition, gather, owner_of, rank_levels
+from .engine.partition import CHUNK, NO_BAD, STEP_CHECKS, Partition, gather, owner_of, rank_levels
 from .errors import WorkerLost
 from .explore import Limits
 
@@ -61,11 +61,12 @@ def _distinct(init_keys: np.ndarray):
 
 def partitioned_search(parts, lay, init_keys: np.ndarray, *, mode: int, mirror: bool, gmove,
                        frame_shift: int = 0, l3bad=None, l6=None, limits: Limits = Limits(), progress=None,
-                       **_sizes):
-    """:func:`verifier.engine.search.search` with the states partitioned over ``parts``.
+                       chunk: int = CHUNK, **_sizes):
+    """:func:`verifier.engine.search.search` with the states partitioned over ``parts``,
+    each part expanding ``chunk`` states per exchange.
 
     Returns the same :class:`~verifier.engine.search.CompiledGraph` and the per-part
-    statistics (states owned, bytes sent and received).
+    statistics (states owned, bytes sent and received, seconds in the part's work).
     """
     if l3bad is None:
         l3bad = np.zeros_like(gmove, dtype=np.uint8)
@@ -79,11 +80,16 @@ def partitioned_search(parts, lay, init_keys: np.ndarray, *, mode: int, mirror: 
     bad = [(NO_BAD, -1)] * STEP_CHECKS
     level = 0
     while True:
-        summaries = parts.expand()
-        frontier = sum(s[0] for s in summaries)
-        for _, _, worst in summaries:
-            bad = [min(a, b) for a, b in zip(bad, worst)]
-        codes = parts.receive()
+        frontier = 0
+        more = True
+        while more:
+            summaries = parts.expand(chunk)
+            frontier += sum(s[0] for s in summaries)
+            for _, _, worst, _ in summaries:
+                bad = [min(a, b) for a, b in zip(bad, worst)]
+            parts.receive()
+            more = any(s[3] for s in summaries)
+        codes = parts.close_level()
         new = sum(len(c) for c in codes)
         parts.assign(rank_levels(codes, total))
         total += new
@@ -111,13 +117,18 @@ class InProcess:
             part.add_initial(keys, glob)
         self.replies = [None] * self.size
 
-    def expand(self):
-        out = [p.expand(r) for p, r in zip(self.parts, self.replies)]
+    def expand(self, chunk):
+        out = [p.expand(r, chunk) for p, r in zip(self.parts, self.replies)]
+        self.replies = [None] * self.size
         self.batches = [b for b, _ in out]
         return [s for _, s in out]
 
     def receive(self):
-        return [p.receive([self.batches[i][j] for i in range(self.size)]) for j, p in enumerate(self.parts)]
+        for j, p in enumerate(self.parts):
+            p.receive([self.batches[i][j] for i in range(self.size)])
+
+    def close_level(self):
+        return [p.close_level() for p in self.parts]
 
     def assign(self, globs):
         answers = [p.assign(g) for p, g in zip(self.parts, globs)]
@@ -146,8 +157,8 @@ def _start(token, index, parts, params, keys, glob):
     part.add_initial(keys, glob)
 
 
-def _expand(token, index, replies):
-    return _PARTS[token, index].expand(replies)
+def _expand(token, index, replies, chunk):
+    return _PARTS[token, index].expand(replies, chunk)
 
 
 def _item(result, j):
@@ -161,7 +172,11 @@ def _summary(result):
 
 
 def _receive(token, index, batches):
-    return _PARTS[token, index].receive(batches)
+    _PARTS[token, index].receive(batches)
+
+
+def _close_level(token, index):
+    return _PARTS[token, index].close_level()
 
 
 def _assign(token, index, glob):
@@ -225,18 +240,22 @@ class DaskParts:
                     for w, (keys, glob) in enumerate(initial)])
         self.replies = [None] * self.size
 
-    def expand(self):
-        out = [self._on(w, _expand, self.token, w, self.replies[w]) for w in range(self.size)]
+    def expand(self, chunk):
+        out = [self._on(w, _expand, self.token, w, self.replies[w], chunk) for w in range(self.size)]
+        self.replies = [None] * self.size
         self.batches = [[self._on(w, _item, out[w], j) for j in range(self.size)] for w in range(self.size)]
         summaries = [self._on(w, _summary, out[w]) for w in range(self.size)]
         self._wait(summaries + [b for row in self.batches for b in row])
         return self.client.gather(summaries)
 
     def receive(self):
-        codes = [self._on(j, _receive, self.token, j, [self.batches[i][j] for i in range(self.size)])
-                 for j in range(self.size)]
-        self._wait(codes)
+        self._wait([self._on(j, _receive, self.token, j, [self.batches[i][j] for i in range(self.size)])
+                    for j in range(self.size)])
         self.batches = None
+
+    def close_level(self):
+        codes = [self._on(w, _close_level, self.token, w) for w in range(self.size)]
+        self._wait(codes)
         return self.client.gather(codes)
 
     def assign(self, globs):

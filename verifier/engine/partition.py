@@ -8,19 +8,22 @@ table over them, and for each the global index, depth, flags, and its rounds as
 global successor indices. The search runs level by level and, per level, in three
 steps that the driver sequences:
 
-1. :meth:`Partition.expand`: every owned state of the level is expanded with the
-   compiled rounds (:func:`verifier.engine.rounds.state_rounds`); each successor
-   goes, as its key and the *discovery code* ``global parent << 16 | ordinal`` of the
-   round, to the successor's owner, one batch per owner.
-2. :meth:`Partition.receive`: the owner inserts the keys it does not know yet as the
-   next level, each with the smallest discovery code that reached it, and returns
-   those codes sorted.
+1. :meth:`Partition.expand`: the next chunk of the part's states of the level (at
+   most :data:`CHUNK` of them, which caps the batches in flight) is expanded with
+   the compiled rounds (:func:`verifier.engine.rounds.state_rounds`); each
+   successor goes, as its key and the *discovery code* ``global parent << 16 |
+   ordinal`` of the round, to the successor's owner, one batch per owner.
+2. :meth:`Partition.receive`: the owner inserts the keys it does not know yet into
+   the next level, each with the smallest discovery code that reached it. Steps 1
+   and 2 repeat until every part has expanded the whole level; then
+   :meth:`Partition.close_level` returns the new level's codes, sorted.
 3. :meth:`Partition.assign`: a sequential breadth-first search numbers the next level
    in the order of the codes (the first state to reach it, then the first of its
-   rounds), so the driver merges every owner's sorted codes and hands back global
-   indices; the owner answers each batch with the global index of every key in it,
-   and the sources store those as their rounds' successors (in the next
-   :meth:`Partition.expand`, or :meth:`Partition.finish`).
+   rounds), so the driver merges every owner's sorted codes (:func:`rank_levels`)
+   and hands back global indices; the owner answers each source with the global
+   index of every key it sent in the level, and the sources store those as their
+   rounds' successors (in the next :meth:`Partition.expand`, or
+   :meth:`Partition.finish`).
 
 Global indices, parents, depths, flags and rounds are therefore exactly those of
 :func:`verifier.engine.search.search` in one process, whatever the number of
@@ -29,11 +32,13 @@ parts, and :func:`gather` puts the parts together into the same
 
 Memory per owned state: ``8 * words`` of key, about 8 of table, 8 of global index, 8
 of discovery code, 4 of depth, 2 of flags, 4 of round count; per round 4 (successor)
-and 2 (label). In flight per level: 8 * words + 8 bytes per round sent, 4 per round
-answered.
+and 2 (label). In flight: 8 * words + 8 bytes per round of a chunk sent; until the level's
+answers arrive, 4 + 8 bytes per round of the level at its source and 8 at its owner.
 """
 
 from __future__ import annotations
+
+import time
 
 import numba
 import numpy as np
@@ -44,10 +49,12 @@ from .keys import hash_key
 from .rounds import MAX_ROUNDS, scratch, state_rounds
 from .search import CompiledGraph, OutOfLayout, _blocks, _bounds_pass, _grow, _probe, _rehash
 
-__all__ = ["Partition", "owner_of", "gather", "STEP_CHECKS"]
+__all__ = ["Partition", "owner_of", "gather", "rank_levels", "STEP_CHECKS", "CHUNK"]
 
 #: The step checks whose first breaking round each part reports (P1e, L4, L5).
 STEP_CHECKS = 3
+#: States a part expands per exchange (a chunk of about 8 rounds each).
+CHUNK = 1 << 18
 NO_BAD = np.iinfo(np.int64).max
 
 
@@ -69,7 +76,7 @@ def _owners(keys, words, parts):
     return out
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def _expand_pass(lay, keys, start, stop, mode, mirror, gmove, frame_shift, l3bad, l6,
                  offsets, out_keys, out_labels, counts, flags, bad):
     """Every round of states ``start..stop`` into the buffers (no lookups: the owners do them)."""
@@ -91,7 +98,7 @@ def _expand_pass(lay, keys, start, stop, mode, mirror, gmove, frame_shift, l3bad
                 bad[s, k] = bad_edge[k]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _route(words, parts, offsets, counts, out_keys, out_labels, owner, pos, labels, sizes):
     """Each round of the level in state order: its owner, its place in that owner's batch,
     its label. Returns the number of rounds."""
@@ -108,7 +115,7 @@ def _route(words, parts, offsets, counts, out_keys, out_labels, owner, pos, labe
     return e
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _fill_batches(words, glob, start, offsets, counts, out_keys, owner, pos, batch_keys, batch_codes, first):
     """Scatter the rounds into per-owner batches; ``first[j]`` is where owner ``j``'s batch
     starts in the concatenated arrays."""
@@ -124,7 +131,7 @@ def _fill_batches(words, glob, start, offsets, counts, out_keys, owner, pos, bat
             e += 1
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _receive(table, keys, count, words, level, batch_keys, batch_codes, depth, disc, glob, targets):
     """Insert a batch's keys; new ones are the next level, with the smallest code seen.
     ``targets`` gets each key's local index. Returns the new count."""
@@ -145,7 +152,7 @@ def _receive(table, keys, count, words, level, batch_keys, batch_codes, depth, d
     return count
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _place_rows(indptr, glob, counts, row_start, src_indices, src_labels, indices, labels):
     """Copy one part's rounds (rows in its local order) to their global rows."""
     for s in range(len(glob)):
@@ -154,6 +161,18 @@ def _place_rows(indptr, glob, counts, row_start, src_indices, src_labels, indice
         for k in range(counts[s]):
             indices[at + k] = src_indices[src + k]
             labels[at + k] = src_labels[src + k]
+
+
+def _timed(method):
+    """Count the time spent in ``method`` in the part's ``seconds``."""
+    def timed(self, *args):
+        started = time.perf_counter()
+        try:
+            return method(self, *args)
+        finally:
+            self.seconds += time.perf_counter() - started
+    timed.__doc__, timed.__name__ = method.__doc__, method.__name__
+    return timed
 
 
 class Partition:
@@ -173,17 +192,20 @@ class Partition:
         self.depth = np.zeros(cap, dtype=np.int32)
         self.table = np.full(2048, -1, dtype=np.int32)
         self.count = 0
-        self.flags = np.zeros(0, dtype=np.uint16)
-        self.counts = np.zeros(0, dtype=np.int32)
+        self.flags, self.counts = [], []    # per expanded chunk, in local state order
         self.level_start = [0]        # local index where each level starts
+        self.cursor = 0               # the next state of the level to expand
         self.order = None             # the new level's local indices in code order
-        self.received = []            # per source: the local index of each key it sent
-        self.pending = None           # (owner, pos, labels) of the last expanded level
-        self.indices, self.labels = [], []   # per expanded level: global successors, labels
+        self.received = []            # per source, per chunk: the local index of each key it sent
+        self.pending = []             # per chunk of this level: (owner, pos, labels) of its rounds
+        self.sent = np.zeros(parts, dtype=np.int64)   # rounds sent to each owner in this level
+        self.indices, self.labels = [], []   # per expanded chunk: global successors, labels
         self.bytes_sent = self.bytes_received = 0
+        self.seconds = 0.0            # in this part's methods (the rest is the network and the driver)
 
     # -- level 0
 
+    @_timed
     def add_initial(self, keys: np.ndarray, glob: np.ndarray):
         """The initial states this part owns (distinct, in global order) and their indices."""
         self._reserve(len(keys))
@@ -195,18 +217,25 @@ class Partition:
         self.count = m
         self.table = _rehash(self.keys, m, 1 << max(11, (2 * m + 1).bit_length()), self.words)
         self.level_start.append(m)
+        self.received = [[] for _ in range(self.parts)]
 
     # -- one level
 
-    def expand(self, replies=None):
-        """Store the answers to the previous level's batches, then expand this level.
+    @_timed
+    def expand(self, replies=None, limit: int = 1 << 62):
+        """Store the answers to the previous level's batches (given on a level's first
+        chunk), then expand the next ``limit`` states of this level.
 
         Returns ``(batches, summary)``: ``batches[j] = (keys, codes)`` for owner ``j``;
-        ``summary = (states, rounds, bad)``, ``bad[k]`` the first ``(state, ordinal)``
-        breaking step check ``k`` (``NO_BAD`` if none).
+        ``summary = (states, rounds, bad, more)``, ``bad[k]`` the first ``(state,
+        ordinal)`` breaking step check ``k`` (``NO_BAD`` if none), ``more`` whether
+        states of the level are left.
         """
-        self._store(replies)
-        start, stop = self.level_start[-2], self.level_start[-1]
+        if replies is not None:
+            self._store(replies)
+        end = self.level_start[-1]
+        start = self.cursor
+        stop = self.cursor = min(end, start + limit)
         m = stop - start
         mode, mirror, gmove, frame_shift, l3bad, l6 = self.params
         previous = numba.get_num_threads()
@@ -230,8 +259,8 @@ class Partition:
             numba.set_num_threads(previous)
         if counts.min(initial=0) < 0:
             raise OutOfLayout("a successor lies outside the key layout")
-        self.flags = np.concatenate([self.flags, flags])
-        self.counts = np.concatenate([self.counts, counts.astype(np.int32)])
+        self.flags.append(flags)
+        self.counts.append(counts.astype(np.int32))
         rounds = int(counts.sum())
         owner = np.zeros(rounds, dtype=np.int64)
         pos = np.zeros(rounds, dtype=np.int64)
@@ -244,7 +273,9 @@ class Partition:
         batch_codes = np.zeros(rounds, dtype=np.int64)
         _fill_batches(self.words, self.glob, start, offsets, counts, out_keys, owner, pos, batch_keys,
                       batch_codes, first)
-        self.pending = (owner, pos, labels)
+        # Positions in the owner's answer, which covers every chunk of the level.
+        self.pending.append((owner.astype(np.int32), (pos + self.sent[owner]).astype(np.int64), labels))
+        self.sent += sizes
         batches = [(batch_keys[first[j]:first[j + 1]], batch_codes[first[j]:first[j + 1]])
                    for j in range(self.parts)]
         self.bytes_sent += sum(k.nbytes + c.nbytes for j, (k, c) in enumerate(batches) if j != self.index)
@@ -254,16 +285,14 @@ class Partition:
             hit = np.flatnonzero(bad[:, k] >= 0)
             at = hit[np.argmin(self.glob[start + hit])] if len(hit) else -1
             worst.append((int(self.glob[start + at]), int(bad[at, k])) if len(hit) else (NO_BAD, -1))
-        return batches, (m, rounds, worst)
+        return batches, (m, rounds, worst, stop < end)
 
-    def receive(self, batches) -> np.ndarray:
+    @_timed
+    def receive(self, batches):
         """Insert the keys of every source's batch (``batches[i]`` from part ``i``); the keys
-        not known yet become the next level. Returns its discovery codes, sorted."""
+        not known yet join the next level."""
         level = len(self.level_start) - 1
-        total = sum(len(c) for _, c in batches)
-        self._reserve(self.count + total)
-        start = self.count
-        self.received = []
+        self._reserve(self.count + sum(len(c) for _, c in batches))
         for i, (keys, codes) in enumerate(batches):
             if i != self.index:
                 self.bytes_received += keys.nbytes + codes.nbytes
@@ -271,27 +300,38 @@ class Partition:
             self.count = int(_receive(self.table, self.keys, self.count, self.words, level,
                                       np.ascontiguousarray(keys), codes, self.depth, self.disc, self.glob,
                                       targets))
-            self.received.append(targets)
+            self.received[i].append(targets)
+
+    @_timed
+    def close_level(self) -> np.ndarray:
+        """End the level: the new states' discovery codes, sorted."""
+        start = self.level_start[-1]
         self.level_start.append(self.count)
+        self.cursor = start
         codes = self.disc[start:self.count]
         self.order = np.argsort(codes, kind="stable")
         return codes[self.order]
 
+    @_timed
     def assign(self, glob: np.ndarray):
-        """The global indices of the new level (in the order of :meth:`receive`'s codes).
-        Returns ``replies[i]``: the global index of every key source ``i`` sent."""
+        """The global indices of the new level (in the order of :meth:`close_level`'s codes).
+        Returns ``replies[i]``: the global index of every key source ``i`` sent in the level."""
         start = self.level_start[-2]
         self.glob[start + self.order] = glob
-        replies = [self.glob[t].astype(np.int32) for t in self.received]
+        replies = [self.glob[np.concatenate(t)].astype(np.int32) if t else np.zeros(0, np.int32)
+                   for t in self.received]
         self.bytes_sent += sum(r.nbytes for i, r in enumerate(replies) if i != self.index)
-        self.received, self.order = [], None
+        self.received, self.order = [[] for _ in range(self.parts)], None
         return replies
 
+    @_timed
     def finish(self, replies) -> dict:
         """Store the last answers; returns :meth:`stats`."""
         self._store(replies)
         self.indices = np.concatenate(self.indices) if self.indices else np.zeros(0, np.int32)
         self.labels = np.concatenate(self.labels) if self.labels else np.zeros(0, np.int16)
+        self.flags = np.concatenate(self.flags) if self.flags else np.zeros(0, np.uint16)
+        self.counts = np.concatenate(self.counts) if self.counts else np.zeros(0, np.int32)
         return self.stats()
 
     def export(self, part: str) -> dict:
@@ -304,24 +344,25 @@ class Partition:
         return {"glob": self.glob[:m], "counts": self.counts[:m], "indices": self.indices, "labels": self.labels}
 
     def stats(self) -> dict:
-        return {"states": self.count, "bytes_sent": self.bytes_sent, "bytes_received": self.bytes_received}
+        return {"states": self.count, "bytes_sent": self.bytes_sent, "bytes_received": self.bytes_received,
+                "seconds": round(self.seconds, 3)}
 
     # -- helpers
 
     def _store(self, replies):
-        if self.pending is None:
-            return
-        owner, pos, labels = self.pending
+        """The owners' answers for the level's chunks: each round's global successor."""
         for i, reply in enumerate(replies):
             if i != self.index:
                 self.bytes_received += reply.nbytes
-        targets = np.zeros(len(owner), dtype=np.int32)
-        for j, reply in enumerate(replies):
-            mask = owner == j
-            targets[mask] = reply[pos[mask]]
-        self.indices.append(targets)
-        self.labels.append(labels)
-        self.pending = None
+        for owner, pos, labels in self.pending:
+            targets = np.zeros(len(owner), dtype=np.int32)
+            for j, reply in enumerate(replies):
+                mask = owner == j
+                targets[mask] = reply[pos[mask]]
+            self.indices.append(targets)
+            self.labels.append(labels)
+        self.pending = []
+        self.sent[:] = 0
 
     def _reserve(self, size: int):
         self.keys = _grow(self.keys, size)

@@ -145,7 +145,7 @@ def _blocks(start, stop, parts):
     return size, -(-(stop - start) // size)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def _bounds_pass(lay, keys, start, stop, mode, gmove, frame_shift, bound):
     """Upper bounds on the rounds of states ``start..stop`` (0 for states not expanded)."""
     size, nblocks = _blocks(start, stop, 64)
