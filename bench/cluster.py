@@ -33,9 +33,9 @@ from verifier.check import run  # noqa: E402
 from verifier.rules import paper_table  # noqa: E402
 
 TITLE = "## Hash-partitioned exploration on dask.distributed (`python bench/cluster.py`)"
-#: States up to translation and mirror per n (bench/results.md, the n <= 12 run), and
-#: the growth per robot for the projection beyond.
-GROWTH = 5.3
+#: Growth of the state graph per robot for the projection (README, the n <= 12 run:
+#: 25,723,625 / 4,749,762 = 5.42 states, 62,664,670 / 11,258,805 = 5.57 epoch states).
+GROWTH = 5.4
 
 
 def _measure(n: int, how: str, workers: int) -> dict:
@@ -152,7 +152,8 @@ def _model(rows, n):
              f"{driver_bytes:.0f} bytes per epoch-graph state at the driver (it holds the gathered "
              f"graph), {worker_bytes:.0f} at the one worker (it holds every part; with W workers, "
              f"1/W of that plus its share of a level's batches). Projection with states x{GROWTH} "
-             f"per robot from n = {n} (n = 12 measured: 50.3 M states):", "",
+             f"per robot from n = {n} (n = 12 measured in one process: 25.7 M states, 62.7 M epoch "
+             f"states, 13.5 GB):", "",
              "| n | states | epoch states | driver memory | memory per worker, 8 / 32 workers | "
              "hours, 8 / 32 workers |", "|---|---|---|---|---|---|"]
     for m in (13, 14):

@@ -101,9 +101,8 @@ def check_batch(spec: RunSpec, n: int, initial: list | None, wanted: frozenset, 
     """
     if spec.engine == "compiled":
         from .engine.check import check_batch as compiled_batch
-        more = {} if searcher is None else {"searcher": searcher}
         return compiled_batch(spec, n, initial, wanted, epochs_blocked, multiplicity=spec.multiplicity, jobs=jobs,
-                              **more)
+                              searcher=searcher)
     model = spec.model()
     graph = explore(model, initial, spec.limits)
     finder = Finder(wanted, model, n)

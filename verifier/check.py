@@ -94,12 +94,6 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
     if scheduler == "async":
         engine = "python"
     one_graph = engine == "compiled" and batch_size is None
-    searcher = None
-    if one_graph and cluster is not None:
-        from .cluster import ClusterSearch
-        searcher = ClusterSearch(cluster)
-        result_stats = searcher.stats
-        cluster = None
     batch_size = batch_size or BATCH_SIZE
     spec = RunSpec(table, scheduler, agreement, symmetry,
                    "P4" in properties and "P4" not in model.not_applicable, Limits(max_states, max_memory),
@@ -109,8 +103,12 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
     result = RunResult(table, model.scheduler, agreement, multiplicity, max_robots, tuple(properties),
                        mirror_reduced=model.mirror, frames_explicit=model.frames_explicit,
                        not_applicable=dict(model.not_applicable))
-    if searcher is not None:
-        result.cluster_stats = result_stats
+    searcher = None
+    if one_graph and cluster is not None:
+        from .cluster import ClusterSearch
+        searcher = ClusterSearch(cluster)
+        result.cluster_stats = searcher.stats
+        cluster = None  # the workers own states; they do not run batches
     try:
         for n in range(1, max_robots + 1):
             started = time.perf_counter()

@@ -284,9 +284,9 @@ class ClusterSearch:
     """A drop-in for :func:`verifier.engine.search.search` running on the workers of
     ``client``, restarting a search that loses a worker (module docstring).
 
-    ``stats[n]`` lists, per worker, the states it owned and the bytes it sent and
-    received for the last search of that n (the epoch graph's, when there is one,
-    added to the state graph's).
+    ``stats[n]`` lists, per worker, the states of the state graph it owned and the
+    bytes it sent and received and the seconds it worked for that n (state and epoch
+    graphs).
     """
 
     def __init__(self, client, notice=None):
@@ -333,27 +333,29 @@ class ClusterSearch:
         raise AssertionError("unreachable")
 
     def _add_stats(self, n: int, kind: str, stats: list[dict]):
+        """The state graph's figures, then the epoch graph's bytes and seconds added (its
+        states are not owned at the same time: the state graph is let go first)."""
         if kind == "state graph" or n not in self.stats:
             self.stats[n] = [dict(s) for s in stats]
             return
         by_worker = {s["worker"]: s for s in self.stats[n]}
         for s in stats:
             mine = by_worker.setdefault(s["worker"], {"worker": s["worker"], "states": 0, "bytes_sent": 0,
-                                                       "bytes_received": 0})
-            for field in ("bytes_sent", "bytes_received"):
+                                                       "bytes_received": 0, "seconds": 0.0})
+            for field in ("bytes_sent", "bytes_received", "seconds"):
                 mine[field] += s[field]
         self.stats[n] = list(by_worker.values())
 
 
 def balance_text(stats: dict[int, list[dict]]) -> str:
-    """The balance of the largest n: per worker, the states it owned and the bytes it
-    sent and received (state and epoch graphs), for stderr at the end of a run."""
+    """The balance of the largest n, for stderr at the end of a run: per worker, the
+    states it owned, the MiB it sent and received and the seconds it worked."""
     n = max(stats)
     rows = stats[n]
     total = sum(r["states"] for r in rows) or 1
-    lines = [f"cluster, n = {n}: {'worker':<28} {'states owned':>12} {'share':>6} {'sent MiB':>9} "
-             f"{'received MiB':>12}"]
+    lines = [f"cluster, n = {n}:", f"  {'worker':<28} {'states owned':>12} {'share':>6} {'sent MiB':>9} "
+             f"{'received MiB':>12} {'busy s':>8}"]
     for r in sorted(rows, key=lambda r: r["worker"]):
-        lines.append(f"{'':15}{r['worker']:<28} {r['states']:>12} {100 * r['states'] / total:>5.1f}% "
-                     f"{r['bytes_sent'] / 2**20:>9.1f} {r['bytes_received'] / 2**20:>12.1f}")
+        lines.append(f"  {r['worker']:<28} {r['states']:>12} {100 * r['states'] / total:>5.1f}% "
+                     f"{r['bytes_sent'] / 2**20:>9.1f} {r['bytes_received'] / 2**20:>12.1f} {r['seconds']:>8.1f}")
     return "\n".join(lines)

@@ -72,15 +72,16 @@ def cmd_check(args) -> int:
                      engine=args.engine,
                      checkpoint=args.checkpoint, cluster=cluster, progress=update)
     doc = write_reports(result, args.report_dir)
-    if result.cluster_stats:
-        from ..cluster import balance_text
-        print(balance_text(result.cluster_stats), file=sys.stderr)
     if args.json:
         print(json.dumps(doc, indent=2))
     elif args.quiet:
         print(terminal_text(result, doc, args.report_dir).splitlines()[-1])
     else:
         print(terminal_text(result, doc, args.report_dir))
+    if result.cluster_stats:
+        from ..cluster import balance_text
+        sys.stdout.flush()
+        print(balance_text(result.cluster_stats), file=sys.stderr)
     return {"holds": ExitCode.HOLDS, "violated": ExitCode.VIOLATED,
             "incomplete": ExitCode.INCOMPLETE}[result.status]
 

@@ -203,11 +203,12 @@ def _epochs(finder, model, tables, lay, keys: np.ndarray, fsync: list, n: int, l
 
 
 def check_batch(spec, n: int, initial, wanted: frozenset, epochs_blocked: bool, *, multiplicity: bool = False,
-                jobs: int = 1, progress=None, searcher=search):
+                jobs: int = 1, progress=None, searcher=None):
     """:func:`verifier.batches.check_batch` with the compiled engine; ``initial=None`` means
     every initial configuration of ``n`` robots (one graph for the whole n). ``searcher``
-    explores (:func:`~verifier.engine.search.search`, or the same on a cluster,
+    explores (by default :func:`~verifier.engine.search.search`; on a cluster
     :class:`verifier.cluster.ClusterSearch`)."""
+    searcher = searcher or search
     model = spec.model()
     tables = tables_of(model)
     lay = tables.layout(n)
