@@ -9,6 +9,7 @@ recovered from or end the run incomplete, never "holds".
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -207,8 +208,12 @@ def _wait_for(predicate, what, seconds=60):
 
 def test_a_tcp_cluster_of_command_line_workers_gives_the_same_reports(tmp_path, capsys):
     """``dask scheduler`` and ``dask worker`` started as a user would, then ``verify --cluster tcp://``."""
-    dask = [sys.executable, "-m", "distributed.cli.dask_scheduler"]
-    worker = [sys.executable, "-m", "distributed.cli.dask_worker"]
+    # The `dask` command of this environment (a venv's bin/ need not be on PATH).
+    here = os.path.join(os.path.dirname(sys.executable), "dask")
+    command = here if os.path.exists(here) else shutil.which("dask")
+    if command is None:
+        pytest.skip("no `dask` command")
+    dask, worker = [command, "scheduler"], [command, "worker"]
     file = tmp_path / "scheduler.json"
     procs = [subprocess.Popen(dask + ["--scheduler-file", str(file), "--port", "0", "--no-dashboard"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]

@@ -14,10 +14,11 @@ The global analyses (components and fair livelocks, P2's extremes, epochs,
 counterexamples and witnesses) are not distributed: when the search ends the
 driver gathers the compact graph (:func:`verifier.engine.partition.gather`), the
 same arrays a search in one process ends with, and runs the one-process code on
-it. The driver therefore needs the memory of the graph of one n (the figures of
-:mod:`verifier.engine.search`, about 100 bytes a state with its rounds) but none
-of the search's buffers; the workers together hold the partitions, each about
-``1/workers`` of the states.
+it. The driver therefore needs the memory of the graph of one n and of the
+analyses over it, but none of the search's buffers: measured at n = 11, 236
+bytes per state of the epoch graph (the larger graph, searched and gathered
+after the state graph is let go) at the driver's peak, and about 200 on the
+workers together, each holding ``1/workers`` of the states (bench/results.md).
 
 Faults: a worker that leaves mid-search (its process killed, its machine lost)
 makes the search start again on the workers then alive, at most
