@@ -35,7 +35,15 @@ import uuid
 import numpy as np
 from tqdm import tqdm
 
-from .engine.partition import CHUNK, NO_BAD, STEP_CHECKS, Partition, gather, owner_of, rank_levels
+from .engine.partition import (
+    CHUNK,
+    NO_BAD,
+    STEP_CHECKS,
+    Partition,
+    gather,
+    owner_of,
+    rank_levels,
+)
 from .errors import WorkerLost
 from .explore import Limits
 
@@ -60,11 +68,22 @@ def _distinct(init_keys: np.ndarray):
     return keys[first[order]], rank[inverse.ravel()]
 
 
+def _alive(client) -> set[str]:
+    """The addresses of the workers the scheduler knows now."""
+    try:
+        info = client.scheduler_info(n_workers=-1)  # newer versions list 5 unless asked
+    except TypeError:
+        info = client.scheduler_info()
+    return set(info["workers"])
+
+
 def partitioned_search(parts, lay, init_keys: np.ndarray, *, mode: int, mirror: bool, gmove,
                        frame_shift: int = 0, l3bad=None, l6=None, limits: Limits = Limits(), progress=None,
                        chunk: int = CHUNK, **_sizes):
-    """:func:`verifier.engine.search.search` with the states partitioned over ``parts``,
-    each part expanding ``chunk`` states per exchange.
+    """:func:`verifier.engine.search.search` with the states partitioned over ``parts``
+    (:class:`InProcess` or :class:`DaskParts`), each part expanding ``chunk`` states
+    per exchange; the other keyword arguments of ``search`` (sizes, threads) are
+    ignored.
 
     Returns the same :class:`~verifier.engine.search.CompiledGraph` and the per-part
     statistics (states owned, bytes sent and received, seconds in the part's work).
@@ -217,7 +236,7 @@ class DaskParts:
                 done = wait(futures, timeout=1)
             except TimeoutError:
                 done = None
-            alive = set(self.client.scheduler_info(n_workers=-1)["workers"])
+            alive = _alive(self.client)
             for address in self.workers:
                 if address not in alive:
                     raise WorkerLost(f"worker {address} lost at n = {self.n}")
@@ -300,7 +319,7 @@ class ClusterSearch:
     on_level = None
 
     def workers(self) -> list[str]:
-        return sorted(self.client.scheduler_info(n_workers=-1)["workers"])
+        return sorted(_alive(self.client))
 
     def __call__(self, lay, init_keys, *, progress=None, **kwargs):
         n = int(lay.n)
@@ -312,7 +331,7 @@ class ClusterSearch:
             parts = DaskParts(self.client, workers, n)
             bar = tqdm(desc=f"n={n} {kind}", unit=" level", disable=None, file=sys.stderr, leave=False)
 
-            def level(total, *, level, frontier):
+            def level(total, *, level, frontier, bar=bar, workers=workers):
                 bar.update(1)
                 bar.set_postfix_str(f"states {total} frontier {frontier} workers {len(workers)}", refresh=False)
                 if progress is not None:

@@ -42,12 +42,20 @@ import time
 
 import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ..explore import SearchLimit
 from .keys import hash_key
-from .rounds import MAX_ROUNDS, scratch, state_rounds
-from .search import CompiledGraph, OutOfLayout, _blocks, _bounds_pass, _grow, _probe, _rehash
+from .rounds import MAX_ROUNDS
+from .search import (
+    CompiledGraph,
+    OutOfLayout,
+    _bounds_pass,
+    _grow,
+    _probe,
+    _rehash,
+    _rounds_pass,
+)
 
 __all__ = ["Partition", "owner_of", "gather", "rank_levels", "STEP_CHECKS", "CHUNK"]
 
@@ -56,6 +64,9 @@ STEP_CHECKS = 3
 #: States a part expands per exchange (a chunk of about 8 rounds each).
 CHUNK = 1 << 18
 NO_BAD = np.iinfo(np.int64).max
+# The expansion does not look successors up: the owners do.
+_NO_TABLE = np.full(1, -1, dtype=np.int32)
+_NOT_FOUND = np.zeros(0, dtype=np.int64)
 
 
 @njit(cache=True)
@@ -74,28 +85,6 @@ def _owners(keys, words, parts):
     for i in range(len(keys)):
         out[i] = _owner(keys[i], words, parts)
     return out
-
-
-@njit(cache=True, parallel=True, nogil=True)
-def _expand_pass(lay, keys, start, stop, mode, mirror, gmove, frame_shift, l3bad, l6,
-                 offsets, out_keys, out_labels, counts, flags, bad):
-    """Every round of states ``start..stop`` into the buffers (no lookups: the owners do them)."""
-    size, nblocks = _blocks(start, stop, 64)
-    n = lay[0]
-    words = lay[7]
-    for b in prange(nblocks):
-        ints, occ = scratch(lay)
-        tmp = np.zeros(words, dtype=np.uint64)
-        near = np.zeros(max(n, 1) * max(n, 1), dtype=np.int64)
-        bad_edge = np.zeros(3, dtype=np.int64)
-        for i in range(start + b * size, min(stop, start + (b + 1) * size)):
-            s = i - start
-            count, f = state_rounds(lay, keys[i], mode, mirror, gmove, frame_shift, l3bad, l6, ints, occ,
-                                    tmp, near, out_keys, out_labels, offsets[s], bad_edge)
-            counts[s] = count
-            flags[s] = f
-            for k in range(3):
-                bad[s, k] = bad_edge[k]
 
 
 @njit(cache=True, nogil=True)
@@ -253,8 +242,8 @@ class Partition:
             counts = np.zeros(m, dtype=np.int64)
             flags = np.zeros(m, dtype=np.uint16)
             bad = np.zeros((m, 3), dtype=np.int64)
-            _expand_pass(self.lay, self.keys, start, stop, mode, mirror, gmove, frame_shift, l3bad, l6,
-                         offsets, out_keys, out_labels, counts, flags, bad)
+            _rounds_pass(self.lay, self.keys, _NO_TABLE, start, stop, mode, mirror, gmove, frame_shift, l3bad,
+                         l6, offsets, out_keys, out_labels, _NOT_FOUND, counts, flags, bad, False)
         finally:
             numba.set_num_threads(previous)
         if counts.min(initial=0) < 0:

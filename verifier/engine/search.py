@@ -155,10 +155,11 @@ def _bounds_pass(lay, keys, start, stop, mode, gmove, frame_shift, bound):
             _, bound[i - start] = round_bound(lay, keys[i], mode, gmove, frame_shift, ints, occ)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def _rounds_pass(lay, keys, table, start, stop, mode, mirror, gmove, frame_shift, l3bad, l6,
-                 offsets, out_keys, out_labels, found, counts, flags, bad):
-    """Every round of states ``start..stop`` into the buffers, successors looked up."""
+                 offsets, out_keys, out_labels, found, counts, flags, bad, look):
+    """Every round of states ``start..stop`` into the buffers, successors looked up in
+    ``table`` if ``look`` (a partition leaves that to the successors' owners)."""
     size, nblocks = _blocks(start, stop, 64)
     n = lay[0]
     words = lay[7]
@@ -176,8 +177,9 @@ def _rounds_pass(lay, keys, table, start, stop, mode, mirror, gmove, frame_shift
             flags[s] = f
             for k in range(3):
                 bad[s, k] = bad_edge[k]
-            for e in range(base, base + max(count, 0)):
-                found[e] = lookup(table, keys, out_keys[e], words)
+            if look:
+                for e in range(base, base + max(count, 0)):
+                    found[e] = lookup(table, keys, out_keys[e], words)
 
 
 @njit(cache=True)
@@ -283,7 +285,7 @@ def search(lay, init_keys: np.ndarray, *, mode: int, mirror: bool, gmove, frame_
             flags_in = np.zeros(m, dtype=np.uint16)
             bad = np.zeros((m, 3), dtype=np.int64)
             _rounds_pass(la, keys, table, head, stop, mode, mirror, gmove, frame_shift, l3bad, l6,
-                         offsets, out_keys, out_labels, found, counts, flags_in, bad)
+                         offsets, out_keys, out_labels, found, counts, flags_in, bad, True)
             if counts.min(initial=0) < 0:
                 raise OutOfLayout("a successor lies outside the key layout")
             new_edges = int(counts.sum())
