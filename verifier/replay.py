@@ -136,10 +136,15 @@ def _fair_lasso(doc, history, activations, moves_taken):
     return moved and woken == set(range(len(history[0].positions)))
 
 
-def replay(doc: dict) -> str:
-    """Re-execute a trace; return a one-line confirmation or raise :class:`ReplayError`."""
+def replay(doc: dict, table=None) -> str:
+    """Re-execute a trace; return a one-line confirmation or raise :class:`ReplayError`.
+
+    The moves come from the trace's own algorithm, or from ``table`` (anything with
+    ``moves[view]``: :mod:`verifier.synthesize` records which views a trace reads).
+    """
     try:
-        table = parse_table(json.dumps(doc["algorithm"]), "trace algorithm")
+        if table is None:
+            table = parse_table(json.dumps(doc["algorithm"]), "trace algorithm")
         robots = doc["initial"]
         positions = [tuple(r["vertex"]) for r in robots]
         frames = [FRAME_INDEX[r["frame"]] for r in robots]

@@ -132,14 +132,28 @@ def _parse_move(value, where: str, source: str) -> int:
     return _MOVE_BY_NAME[value]
 
 
-def parse_table(text: str, source: str) -> RuleTable:
-    """Parse and validate a rule-table document; ``InputError`` names ``source`` and the entry."""
+def json_document(text: str, source: str):
+    """A JSON document with no repeated key; ``InputError`` naming ``source`` if not."""
     try:
-        doc = json.loads(text, object_pairs_hook=_reject_duplicates)
+        return json.loads(text, object_pairs_hook=_reject_duplicates)
     except InputError as exc:
         raise InputError(f"{source}: {exc}") from None
     except (json.JSONDecodeError, RecursionError) as exc:
         raise InputError(f"{source}: not valid JSON: {exc}") from None
+
+
+def read_text(path: str | Path, what: str) -> str:
+    """The text of a file; ``InputError`` (one line) naming it and ``what`` it should hold."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{path}: cannot read {what}: {exc.__class__.__name__}: "
+                         f"{getattr(exc, 'strerror', None) or exc}") from None
+
+
+def parse_table(text: str, source: str) -> RuleTable:
+    """Parse and validate a rule-table document; ``InputError`` names ``source`` and the entry."""
+    doc = json_document(text, source)
     if not isinstance(doc, dict):
         raise InputError(f"{source}: the top level must be an object with \"rules\"")
     unknown = sorted(set(doc) - {"name", "rules", "default"})
@@ -167,12 +181,7 @@ def parse_table(text: str, source: str) -> RuleTable:
 
 def load_table(path: str | Path) -> RuleTable:
     """Load a rule-table JSON file (SPEC §3), raising ``InputError`` with a one-line reason."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: cannot read rule table: {exc.__class__.__name__}: "
-                         f"{getattr(exc, 'strerror', None) or exc}") from None
-    return parse_table(text, str(path))
+    return parse_table(read_text(path, "rule table"), str(path))
 
 
 def resolve_table(spec: str) -> RuleTable:
