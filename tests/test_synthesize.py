@@ -104,3 +104,50 @@ def test_a_tied_view_gets_the_mirrored_move():
     assert MOVE_NAMES[table.moves[parse_view_key("001000")]] == "SE"
     assert MOVE_NAMES[table.moves[frame_view("mirror", parse_view_key("001000"))]] == "SW"
     assert json.dumps(family.size) == "2"
+
+
+# ---------------------------------------------------------------- the command
+
+def test_verify_synthesize_lists_working_classes_that_load_and_hold(tmp_path, capsys):
+    from verifier.check import run
+    from verifier.cli import main
+    from verifier.rules import load_table
+    assert main(["synthesize", "--family", "no-up", "--max-robots", "3", "--json",
+                 "--report-dir", str(tmp_path)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["status"] == "complete" and doc["family_size"] == 2 ** 63 and doc["working"]
+    assert doc["base_class"] is not None  # Algorithm 1 works for n <= 3
+    assert doc["working_tables"] == sum(w["tables"] for w in doc["working"])
+    assert json.loads((tmp_path / "synthesis.json").read_text()) == doc
+    for w in doc["working"]:
+        table = load_table(tmp_path / "synthesized" / f"{w['name']}.json")
+        assert run(table, max_robots=3, properties=("P1", "P2", "P3")).status == "holds"
+        assert w["worst_epochs"][0] == 0
+
+
+def test_a_capped_synthesis_is_incomplete(tmp_path, capsys):
+    from verifier.cli import main
+    assert main(["synthesize", "--family", "no-up", "--max-robots", "4", "--limit", "5", "--json",
+                 "--report-dir", str(tmp_path)]) == 3
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["status"] == "limit" and doc["checked"] == 5
+
+
+def test_a_family_where_no_table_works_is_settled_with_none(tmp_path, capsys):
+    from verifier.cli import main
+    family = tmp_path / "away.json"
+    # The lone SE neighbour's robot climbs away from it, N or NW: the pair disconnects.
+    family.write_text(json.dumps({"name": "away", "free": {"001000": ["N", "NW"]}, "mirror": True}))
+    assert main(["synthesize", "--family", str(family), "--max-robots", "3", "--json",
+                 "--report-dir", str(tmp_path)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["status"] == "complete" and doc["working"] == [] and doc["working_tables"] == 0
+
+
+def test_a_bad_family_file_is_an_input_error(tmp_path, capsys):
+    from verifier.cli import main
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"free": {"001000": ["S"], "001000": ["SE"]}}')
+    assert main(["synthesize", "--family", str(bad), "--max-robots", "3"]) == 2
+    err = capsys.readouterr().err
+    assert "duplicate key" in err and "bad.json" in err and len(err.strip().splitlines()) == 1

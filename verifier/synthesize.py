@@ -46,11 +46,12 @@ from .engine.model import tables_of
 from .engine.search import search
 from .engine.views import seen_views
 from .families import Family
-from .grid import AGREEMENT_FRAMES, frame_move, frame_view
+from .grid import AGREEMENT_FRAMES, STAY, frame_move, frame_view, view_key
 from .replay import replay
+from .rules import table_document
 
 __all__ = ["Synthesis", "Working", "synthesize", "brute_force", "views_read", "reachable_views",
-           "CheckSettings"]
+           "CheckSettings", "representative", "synthesis_document"]
 
 
 @dataclass(frozen=True)
@@ -222,3 +223,55 @@ def brute_force(family: Family, settings: CheckSettings) -> list[tuple[list[int]
         if not result.violations:
             working.append((list(picks), table))
     return working
+
+
+def representative(family: Family, working: Working, name: str):
+    """The table written for a working class: its moves on the views its check read,
+    ``stay`` (where allowed, else the option found) on every other choice."""
+    picks = [p if c in working.relevant or STAY not in family.choices[c].options
+             else family.choices[c].options.index(STAY) for c, p in enumerate(working.picks)]
+    return family.table(picks, name)
+
+
+def _base_class(family: Family, synthesis: Synthesis) -> str | None:
+    """The name of the working class holding the family's base table (the paper's, for
+    the built-ins), or None: it fails, or it is not a table of the family."""
+    try:
+        picks = [c.options.index(family.base.moves[c.view]) for c in family.choices]
+    except ValueError:
+        return None
+    if family.table(picks).moves != family.base.moves:
+        return None  # a tied image whose base move is not the mirrored one
+    for i, w in enumerate(synthesis.working, 1):
+        if all(picks[c] == w.picks[c] for c in w.relevant):
+            return f"{family.name}-{i}"
+    return None
+
+
+def synthesis_document(synthesis: Synthesis, epochs: bool = True) -> dict:
+    """The ``--json`` document: the family, the search and every working class (its
+    representative table, the views that move among those read, the choices that do not
+    matter up to K, how many tables it stands for, and its worst-case epochs per n)."""
+    family, settings = synthesis.family, synthesis.settings
+    working = []
+    for i, w in enumerate(synthesis.working, 1):
+        table = representative(family, w, f"{family.name}-{i}")
+        read = sorted({v for c in w.relevant for v, _ in family.choices[c].views(0)})
+        worst = None
+        if epochs and settings.scheduler != "async" and "P3" in settings.properties:
+            result = run(table, max_robots=settings.max_robots, scheduler=settings.scheduler,
+                         agreement=settings.agreement, multiplicity=settings.multiplicity,
+                         properties=("P4",), engine=settings.engine, jobs=settings.jobs)
+            worst = [r["worst_epochs"] for r in result.per_n]
+        working.append({"name": table.name, "rules": table_document(table)["rules"],
+                        "moving_views": sum(table.moves[v] != STAY for v in read),
+                        "dont_care_views": sorted(view_key(family.choices[c].view)
+                                                  for c in range(len(family.choices)) if c not in w.relevant),
+                        "tables": w.count(family), "worst_epochs": worst})
+    return {"family": family.name, "family_size": family.size, "max_robots": settings.max_robots,
+            "base": family.base.name, "base_class": _base_class(family, synthesis),
+            "properties": list(settings.properties), "scheduler": settings.scheduler,
+            "agreement": settings.agreement, "multiplicity": settings.multiplicity,
+            "status": synthesis.status, "checked": synthesis.checked, "clauses": synthesis.clauses,
+            "working_tables": sum(w.count(family) for w in synthesis.working), "working": working,
+            "seconds": round(synthesis.seconds, 3)}

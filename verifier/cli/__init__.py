@@ -20,6 +20,7 @@ from .studies import (
     cmd_impossibility,
     cmd_mutants,
 )
+from .synthesis import _synthesize_parser, cmd_synthesize
 from .traces import _show_parser, cmd_replay, cmd_show
 
 __all__ = ["main"]
@@ -34,6 +35,7 @@ SUBCOMMANDS = {
     "mutants": (_mutants_parser, cmd_mutants),
     "impossibility": (_impossibility_parser, cmd_impossibility),
     "export-promela": (_promela_parser, cmd_export_promela),
+    "synthesize": (_synthesize_parser, cmd_synthesize),
 }
 
 
@@ -48,7 +50,8 @@ def _top_help() -> str:
             "  show        print or draw a trace (verify show TRACE.json [--svg OUT.svg] [--html OUT.html])\n"
             "  mutants     check every single-view mutant (verify mutants --max-robots N)\n"
             "  impossibility  Theorem 1 over all 7^6 two-robot tables (verify impossibility [--json])\n"
-            "  export-promela a Promela model of one configuration for SPIN (verify export-promela --config ...)\n\n"
+            "  export-promela a Promela model of one configuration for SPIN (verify export-promela --config ...)\n"
+            "  synthesize  every table of a family that works up to N (verify synthesize --family no-up --max-robots N)\n\n"
             "Run 'verify --help-check' or 'verify COMMAND --help' for the options.\n\n" + EXIT_CODES_HELP)
 
 
