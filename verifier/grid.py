@@ -96,14 +96,22 @@ AGREEMENT_FRAMES = {
 }
 
 
+def _permuted(perm, view: int) -> int:
+    return sum(1 << perm[d] for d in DIRECTIONS if view >> d & 1)
+
+
+# Every frame's image of every view, computed once: models and tables look views up
+# millions of times (a synthesis builds a model per candidate and n).
+_FRAME_VIEWS = {frame: tuple(_permuted(perm, v) for v in range(64)) for frame, perm in FRAMES.items()}
+
+
 def frame_view(frame: str, view: int) -> int:
     """Translate a view between the global frame and ``frame``.
 
     >>> view_key(frame_view("mirror", parse_view_key("011000")))
     '000011'
     """
-    perm = FRAMES[frame]
-    return sum(1 << perm[d] for d in DIRECTIONS if view >> d & 1)
+    return _FRAME_VIEWS[frame][view]
 
 
 def frame_move(frame: str, move: int) -> int:

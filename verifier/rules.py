@@ -8,6 +8,7 @@ A view is the 6-bit occupancy mask of a robot's neighbours in its *local* frame
 
 from __future__ import annotations
 
+import functools
 import json
 from pathlib import Path
 from typing import NamedTuple
@@ -39,6 +40,7 @@ def _occupied(view: int, direction: int) -> bool:
     return bool(view >> direction & 1)
 
 
+@functools.cache
 def is_extreme(view: int) -> bool:
     """Definition ``extreme``: N is empty and the right {NE, SE} or left {NW, SW} open half is empty.
 
