@@ -119,6 +119,7 @@ def test_verify_synthesize_lists_working_classes_that_load_and_hold(tmp_path, ca
     assert doc["base_class"] is not None  # Algorithm 1 works for n <= 3
     assert doc["working_tables"] == sum(w["tables"] for w in doc["working"])
     assert json.loads((tmp_path / "synthesis.json").read_text()) == doc
+    _assert_page(tmp_path / "synthesis.html", doc)
     for w in doc["working"]:
         table = load_table(tmp_path / "synthesized" / f"{w['name']}.json")
         assert run(table, max_robots=3, properties=("P1", "P2", "P3")).status == "holds"
@@ -151,3 +152,31 @@ def test_a_bad_family_file_is_an_input_error(tmp_path, capsys):
     assert main(["synthesize", "--family", str(bad), "--max-robots", "3"]) == 2
     err = capsys.readouterr().err
     assert "duplicate key" in err and "bad.json" in err and len(err.strip().splitlines()) == 1
+
+
+def _assert_page(path, doc):
+    """The HTML page parses, links every class it draws and shows the epochs plot."""
+    from html.parser import HTMLParser
+
+    class Page(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.ids, self.images, self.open = set(), [], []
+
+        def handle_starttag(self, tag, attrs):
+            attrs = dict(attrs)
+            if tag not in ("meta", "img", "br"):
+                self.open.append(tag)
+            if "id" in attrs:
+                self.ids.add(attrs["id"])
+            if tag == "img":
+                self.images.append(attrs["src"])
+
+        def handle_endtag(self, tag):
+            assert self.open and self.open.pop() == tag, f"</{tag}> does not close the open element"
+
+    page = Page()
+    page.feed(path.read_text())
+    assert not page.open
+    assert {w["name"] for w in doc["working"][:50]} <= page.ids
+    assert page.images == ["synthesis-epochs.svg"] and (path.parent / "synthesis-epochs.svg").exists()

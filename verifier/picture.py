@@ -12,7 +12,7 @@ from typing import Mapping
 
 from .grid import DIRECTIONS, MOVE_NAMES, OFFSETS, STAY, view_key
 
-__all__ = ["grid_lines", "view_picture", "LEGEND"]
+__all__ = ["grid_lines", "view_picture", "side_by_side", "LEGEND"]
 
 LEGEND = "R robot, o occupied neighbour, . empty vertex, * destination (@ if occupied)"
 
@@ -39,3 +39,16 @@ def view_picture(view: int, move: int) -> list[str]:
         marks[OFFSETS[move]] = "@" if view >> move & 1 else "*"
     caption = f"{view_key(view)} -> {MOVE_NAMES[move]}"
     return [caption] + ["  " + line for line in grid_lines(marks)]
+
+
+def side_by_side(blocks: list[list[str]], per_row: int = 5, gap: int = 4) -> list[str]:
+    """Text blocks laid out ``per_row`` to a row, ``gap`` spaces apart."""
+    out = []
+    for i in range(0, len(blocks), per_row):
+        row = blocks[i:i + per_row]
+        widths = [max(len(line) for line in block) for block in row]
+        for j in range(max(len(block) for block in row)):
+            cells = [(block[j] if j < len(block) else "").ljust(w) for block, w in zip(row, widths)]
+            out.append((" " * gap).join(cells).rstrip())
+        out.append("")
+    return out

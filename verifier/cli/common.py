@@ -76,16 +76,6 @@ def _progress(desc: str):
                 leave=False)
 
 
-def _side_by_side(blocks: list[list[str]], per_row: int = 5, gap: int = 4) -> list[str]:
-    out = []
-    for i in range(0, len(blocks), per_row):
-        row = blocks[i:i + per_row]
-        widths = [max(len(line) for line in block) for block in row]
-        for j in range(max(len(block) for block in row)):
-            cells = [(block[j] if j < len(block) else "").ljust(w) for block, w in zip(row, widths)]
-            out.append((" " * gap).join(cells).rstrip())
-        out.append("")
-    return out
 
 
 def _trace_parser(name: str, text: str) -> _Parser:

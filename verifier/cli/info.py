@@ -8,9 +8,9 @@ import time
 from ..enumerate import count_with_multiplicity, fixed_configurations
 from ..errors import ExitCode
 from ..grid import MOVE_NAMES, STAY, mirror_packed
-from ..picture import LEGEND, view_picture
+from ..picture import LEGEND, side_by_side, view_picture
 from ..rules import is_invariant, resolve_table, table_document
-from .common import _Parser, _progress, _robot_count, _side_by_side
+from .common import _Parser, _progress, _robot_count
 
 
 def _enumerate_counts(n: int, fixed_counts: dict[int, int]) -> dict:
@@ -69,7 +69,7 @@ def cmd_table(args) -> int:
     print(f"frame-invariant under {levels}")
     print(f"views are local (up = agreed N); {LEGEND}")
     print()
-    for line in _side_by_side([view_picture(v, table.moves[v]) for v in moving]):
+    for line in side_by_side([view_picture(v, table.moves[v]) for v in moving]):
         print(line)
     counts = {name: sum(1 for v in range(64) if MOVE_NAMES[table.moves[v]] == name)
               for name in MOVE_NAMES}

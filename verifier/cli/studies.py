@@ -12,10 +12,10 @@ from ..errors import ExitCode, InputError
 from ..grid import AGREEMENT_FRAMES, MOVE_NAMES, is_connected, parse_view_key
 from ..impossibility import impossibility
 from ..mutants import mutants_document, mutants_text
-from ..picture import LEGEND, view_picture
+from ..picture import LEGEND, side_by_side, view_picture
 from ..promela import parse_configuration, promela_model
 from ..rules import is_invariant, resolve_table
-from .common import _model_options, _Parser, _side_by_side
+from .common import _model_options, _Parser
 
 
 def cmd_mutants(args) -> int:
@@ -51,7 +51,7 @@ def cmd_impossibility(args) -> int:
         for e in shown:
             blocks = [view_picture(parse_view_key(k), MOVE_NAMES.index(m)) for k, m in e["table"].items()]
             print()
-            for line in _side_by_side(blocks, per_row=6):
+            for line in side_by_side(blocks, per_row=6):
                 print(line)
         failing = next(e for e in doc["examples"] if e["agreement"] == "direction-only")
         print(f"A direction-only failure: table {failing['table']}, frames {failing['frames']}, "

@@ -11,6 +11,7 @@ from tqdm import tqdm
 from ..errors import ExitCode, InputError
 from ..families import BUILT_IN, resolve_family
 from ..rules import parse_table, table_document
+from ..synthesis_report import write_synthesis_html
 from ..synthesize import CheckSettings, synthesis_document, synthesize
 from .common import _model_options, _Parser, _positive
 
@@ -43,6 +44,7 @@ def cmd_synthesize(args) -> int:
         (folder / f"{w['name']}.json").write_text(json.dumps(table_document(table), indent=2) + "\n",
                                                   encoding="utf-8")
     (Path(args.report_dir) / "synthesis.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    write_synthesis_html(doc, Path(args.report_dir))
     if args.json:
         print(json.dumps(doc, indent=2))
     else:
@@ -57,7 +59,7 @@ def _text(doc: dict, report_dir: str) -> str:
              + ("complete" if doc["status"] == "complete" else "stopped at --limit (incomplete)"),
              f"{doc['working_tables']} working tables in {len(doc['working'])} classes "
              f"(a class: the moves on the views its swarms reach; the rest do not matter up to n = "
-             f"{doc['max_robots']}), written to {report_dir}/synthesized/",
+             f"{doc['max_robots']}), written to {report_dir}/synthesized/ and {report_dir}/synthesis.html",
              f"the base table {doc['base']!r}: " + (f"works, in class {doc['base_class']}" if doc["base_class"]
                                                    else "not among them" + (" yet" if doc["status"] != "complete"
                                                                             else "")), ""]
