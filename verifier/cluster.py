@@ -181,10 +181,14 @@ def _expand(token, index, replies, chunk):
     return _PARTS[token, index].expand(replies, chunk)
 
 
-def _item(result, j):
-    """Runs on the worker holding ``result``: one owner's batch stays put until its
-    owner fetches it."""
-    return result[0][j] if isinstance(result, tuple) else result[j]
+def _item(items, j):
+    """Runs on the worker holding ``items``: item ``j`` (one owner's batch, one source's
+    answers) stays put until the part it is for fetches it."""
+    return items[j]
+
+
+def _batches(result):
+    return result[0]
 
 
 def _summary(result):
@@ -263,7 +267,8 @@ class DaskParts:
     def expand(self, chunk):
         out = [self._on(w, _expand, self.token, w, self.replies[w], chunk) for w in range(self.size)]
         self.replies = [None] * self.size
-        self.batches = [[self._on(w, _item, out[w], j) for j in range(self.size)] for w in range(self.size)]
+        batches = [self._on(w, _batches, out[w]) for w in range(self.size)]
+        self.batches = [[self._on(w, _item, batches[w], j) for j in range(self.size)] for w in range(self.size)]
         summaries = [self._on(w, _summary, out[w]) for w in range(self.size)]
         self._wait(summaries + [b for row in self.batches for b in row])
         return self.client.gather(summaries)

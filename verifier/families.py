@@ -23,23 +23,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .errors import InputError
-from .grid import (
-    MOVE_NAMES,
-    SE,
-    STAY,
-    SW,
-    S,
-    frame_move,
-    frame_view,
-    parse_view_key,
-    view_key,
-)
-from .rules import RuleTable, json_document, paper_table, read_text, resolve_table
+from .grid import MOVE_NAMES, SE, STAY, SW, N, S, frame_move, frame_view, parse_view_key, view_key
+from .rules import RuleTable, _parse_move, json_document, paper_table, read_text, resolve_table
 
 __all__ = ["Family", "Choice", "load_family", "resolve_family", "BUILT_IN"]
 
-_MOVE_BY_NAME = {name: i for i, name in enumerate(MOVE_NAMES)}
-_SYMMETRIC = {MOVE_NAMES.index("N"), S, STAY}
+_SYMMETRIC = {N, S, STAY}
 
 
 @dataclass(frozen=True)
@@ -50,6 +39,11 @@ class Choice:
     view: int
     image: int | None
     options: tuple[int, ...]
+
+    @property
+    def members(self) -> tuple[int, ...]:
+        """The views this choice sets: the view, and its tied image if any."""
+        return (self.view,) if self.image is None else (self.view, self.image)
 
     def views(self, move: int) -> list[tuple[int, int]]:
         """The ``(view, move)`` entries a table gets when this choice takes ``move``."""
@@ -132,11 +126,10 @@ def family_of(doc, source: str, base_dir: Path | None = None) -> Family:
             raise InputError(f"{source}: free[{key!r}] must be a non-empty list of moves")
         moves = []
         for m in value:
-            if not isinstance(m, str) or m not in _MOVE_BY_NAME:
-                raise InputError(f"{source}: free[{key!r}]: {m!r} is not a move (one of {', '.join(MOVE_NAMES)})")
-            if _MOVE_BY_NAME[m] in moves:
+            move = _parse_move(m, f"free[{key!r}]", source)
+            if move in moves:
                 raise InputError(f"{source}: free[{key!r}]: {m!r} is listed twice")
-            moves.append(_MOVE_BY_NAME[m])
+            moves.append(move)
         options[view] = tuple(moves)
     return Family(name, base, _choices(options, mirror, source), mirror)
 

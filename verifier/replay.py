@@ -11,7 +11,7 @@ import json
 from collections import Counter
 
 from .configuration import FRAME_INDEX, FRAME_NAMES
-from .grid import MOVE_NAMES, OFFSETS, STAY, S, frame_move
+from .grid import MOVE_NAMES, OFFSETS, S, STAY, frame_move
 from .rules import is_extreme, parse_table
 from .trace import AsyncSwarm, ReplayError, Swarm, epoch_numbers
 

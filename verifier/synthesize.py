@@ -150,9 +150,10 @@ def reachable_views(table, settings: CheckSettings) -> set[int] | None:
     return {frame_view(f, v) for v in views for f in frames | {"identity"}}
 
 
-def _option(family: Family, view: int, move: int) -> tuple[int, int]:
-    """(choice, option index) of a free view making ``move``."""
-    c, mirrored = family.choice_of()[view]
+def _option(family: Family, free: dict, view: int, move: int) -> tuple[int, int]:
+    """(choice, option index) of a free view making ``move``; ``free`` is
+    :meth:`Family.choice_of`."""
+    c, mirrored = free[view]
     choice = family.choices[c]
     own = frame_move("mirror", move) if mirrored else move
     return c, choice.options.index(own)
@@ -200,7 +201,7 @@ def synthesize(family: Family, settings: CheckSettings, *, limit: int | None = N
             else:
                 for v in result.violations.values():
                     views = views_read(v.trace, table) & free.keys()
-                    clause = sorted({-var(*_option(family, w, table.moves[w])) for w in views})
+                    clause = sorted({-var(*_option(family, free, w, table.moves[w])) for w in views})
                     out.clauses += 1
                     if not clause:  # every table of the family reads these views alike
                         out.seconds = time.perf_counter() - started
@@ -248,7 +249,7 @@ def _base_class(family: Family, synthesis: Synthesis) -> str | None:
     return None
 
 
-def synthesis_document(synthesis: Synthesis, epochs: bool = True) -> dict:
+def synthesis_document(synthesis: Synthesis) -> dict:
     """The ``--json`` document: the family, the search and every working class (its
     representative table, the views that move among those read, the choices that do not
     matter up to K, how many tables it stands for, and its worst-case epochs per n)."""
@@ -256,9 +257,9 @@ def synthesis_document(synthesis: Synthesis, epochs: bool = True) -> dict:
     working = []
     for i, w in enumerate(synthesis.working, 1):
         table = representative(family, w, f"{family.name}-{i}")
-        read = sorted({v for c in w.relevant for v, _ in family.choices[c].views(0)})
+        read = [v for c in w.relevant for v in family.choices[c].members]
         worst = None
-        if epochs and settings.scheduler != "async" and "P3" in settings.properties:
+        if settings.scheduler != "async" and "P3" in settings.properties:
             result = run(table, max_robots=settings.max_robots, scheduler=settings.scheduler,
                          agreement=settings.agreement, multiplicity=settings.multiplicity,
                          properties=("P4",), engine=settings.engine, jobs=settings.jobs)

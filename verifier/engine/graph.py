@@ -15,7 +15,6 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-
 from .keys import decode_key, encode_groups
 from .rounds import EXPANDED
 

@@ -8,7 +8,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..configuration import FRAME_NAMES
-from ..grid import STAY, S, frame_view
+from ..grid import S, STAY, frame_view
 from ..rules import is_extreme
 from .keys import Layout, layout
 from .rounds import FSYNC, SSYNC
