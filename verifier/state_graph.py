@@ -1,0 +1,667 @@
+"""The whole reachable state graph of one initial configuration, annotated and drawn (``verify graph``).
+
+The graph is the one :func:`verifier.explore.explore` builds over the simple
+scheduler models (:mod:`verifier.ssync`, :mod:`verifier.fsync`,
+:mod:`verifier.asynchronous`): states up to translation (and mirror where the
+model reduces by it, as ``verify`` does), an edge per non-stuttering round
+(ASYNC: per Look or Move event). When the table is not frame-invariant the
+adversary picks the robots' frames, so every frame assignment of the start is
+an initial state.
+
+Each state and edge is annotated with what the checker would say about it
+(SPEC §7):
+
+- a state that is not expanded breaks connectivity (P1, disconnection);
+- the model's ``state_checks`` (P3 deadlock and gathered-moves, L2, L3, L6)
+  mark states, its ``step_checks`` (P1e, L4, L5; under ASYNC also L3, L6)
+  mark edges;
+- P2 is a property of paths (states forget where the swarm is), so the last
+  edge of a shortest escape from each initial state is marked;
+- the states of every strongly connected component that holds a fair cycle
+  (:mod:`verifier.livelock`) are marked P3 livelock.
+
+The *worst-case schedule* highlighted is exact or absent. Under SSYNC it is
+the witness of :func:`verifier.epochs.witness_rounds` (a schedule attaining
+the maximum gathering time in epochs, SPEC §6) walked onto this graph; its
+rounds that move nobody (they only end an epoch) are not edges and are not
+drawn. Under FSYNC it is the one run of the initial state (of the frame
+assignment) that gathers last, an epoch being a round. It is absent under
+ASYNC (epochs are measured under SSYNC and FSYNC) and whenever P1 or P3 fails
+(some schedule never gathers). A worst case above 5/2 (n+1) is said to break P4.
+
+Everything is also a :class:`networkx.MultiDiGraph` (``StateGraph.digraph``),
+written as GraphML by networkx and as DOT here. Nodes ``s0, s1, ...`` (BFS
+order) carry ``configuration`` (``(c,h)`` per group, ``xK`` for K robots,
+``[i]/[m]/[f]/[r]`` for the frame when frames matter, ``[MOVE]`` for an ASYNC
+recorded move), ``depth``, ``initial``, ``gathered``, ``expanded``,
+``on_worst_path`` and ``violations`` (``"P1 disconnection; L2 no-descent"``, or
+empty); edges carry ``label`` (:func:`edge_label`), ``on_worst_path`` and
+``violations``; the graph carries the algorithm, scheduler, agreement, start,
+sizes, ``worst_case`` (the note) and ``worst_epochs`` when there is one. All
+coordinates are a state's own canonical ones. Output is deterministic.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from dataclasses import dataclass
+from html import escape
+from itertools import combinations_with_replacement, product
+
+import networkx as nx
+
+from .asynchronous import IDLE
+from .batches import MODELS
+from .configuration import FRAME_NAMES, apply
+from .epochs import Unbounded, bounds, witness_rounds, worst_epochs
+from .errors import InputError
+from .explore import Graph, Limits, SearchLimit, explore, path_to
+from .grid import MOVE_NAMES, OFFSETS, STAY
+from .livelock import livelock_components
+from .polygon import escape_path
+
+__all__ = ["DEFAULT_MAX_STATES", "FORMATS", "StateGraph", "WorstCase", "start_states", "state_graph",
+           "render", "svg_text", "html_text", "dot_text", "graphml_text"]
+
+#: States drawn at most unless ``--max-states`` says otherwise: past a few thousand a
+#: drawing of every state stops being readable.
+DEFAULT_MAX_STATES = 2000
+
+FORMATS = ("svg", "html", "graphml", "dot")
+
+#: How a robot's frame is written when frames are explicit: one letter per frame of
+#: :data:`verifier.configuration.FRAME_NAMES`.
+FRAME_TAGS = ("i", "m", "f", "r")
+
+
+@dataclass(frozen=True)
+class WorstCase:
+    """The highlighted schedule: its length in epochs (FSYNC: rounds), the states and the
+    edges ``(state, position in its edge list)`` it passes; or only ``note`` saying why
+    there is none."""
+
+    note: str
+    epochs: int | None = None
+    states: tuple = ()
+    edges: tuple = ()
+
+
+@dataclass(frozen=True)
+class StateGraph:
+    """An explored graph with its annotations: ``digraph`` holds them as text and flags
+    (what GraphML and DOT carry), ``explored`` the states the SVG draws."""
+
+    model: object
+    explored: Graph
+    digraph: nx.MultiDiGraph
+    worst: WorstCase
+
+
+# ---------------------------------------------------------------- building
+
+def _group(model, c: int, h: int, frame: int):
+    """One robot as a group of ``model``'s states (ASYNC folds an idle flag into the frame)."""
+    return (c, h, 8 * frame + IDLE if model.scheduler == "async" else frame, 1)
+
+
+def start_states(model, robots) -> list:
+    """The canonical initial states of one start: one, or with explicit frames every way of
+    giving each vertex's robots frames of the agreement level."""
+    counts = Counter(robots)
+    choices = [combinations_with_replacement(model.frames, k) for k in counts.values()]
+    states = {}
+    for combo in product(*choices):
+        groups = [_group(model, c, h, f) for (c, h), frames in zip(counts, combo) for f in frames]
+        states.setdefault(model.canonical(groups)[0], None)
+    return list(states)
+
+
+def _explore(model, starts, max_states: int) -> Graph:
+    try:
+        return explore(model, starts, Limits(max_states=max_states))
+    except SearchLimit:
+        raise InputError(f"verify graph: the state graph of this configuration has more than {max_states} "
+                         f"states; allow more with --max-states (default {DEFAULT_MAX_STATES})") from None
+
+
+def _decode(model, f: int) -> tuple[int, int | None]:
+    """A group's frame and, under ASYNC, its recorded move (``None``: idle)."""
+    if model.scheduler != "async":
+        return f, None
+    return f >> 3, None if f & 7 == IDLE else f & 7
+
+
+def _robots_text(model, c: int, h: int, f: int, recorded: bool = True) -> str:
+    """A group's vertex, with its frame (when frames are explicit) and its recorded move
+    (ASYNC, unless ``recorded`` is false) in brackets."""
+    frame, pending = _decode(model, f)
+    tags = ([FRAME_TAGS[frame]] if model.frames_explicit else []) + \
+        ([MOVE_NAMES[pending]] if pending is not None and recorded else [])
+    return f"({c},{h})" + (f"[{','.join(tags)}]" if tags else "")
+
+
+def configuration_text(model, state) -> str:
+    """``(0,0) (1,1)x2 ...``: each group's vertex, count, and frame or recorded move if any."""
+    return " ".join(_robots_text(model, c, h, f) + (f"x{k}" if k > 1 else "") for c, h, f, k in state)
+
+
+def edge_label(model, state, moves, action) -> str:
+    """Who is activated and how they move, in the source state's coordinates: SSYNC and
+    FSYNC ``(1,1) 2/3 SW`` (2 of the group's 3 robots; FSYNC lists only those that move),
+    ASYNC ``look (0,0) S`` or ``move (0,0) S``."""
+    if model.scheduler == "async":
+        kind, g = action
+        c, h, f, _ = state[g]
+        return f"{kind} {_robots_text(model, c, h, f, recorded=False)} {MOVE_NAMES[moves[g]]}"
+    parts = []
+    for g, a in action:
+        c, h, f, k = state[g]
+        if moves[g] != STAY:
+            parts.append(f"{_robots_text(model, c, h, f)}{f' {a}/{k}' if k > 1 else ''} {MOVE_NAMES[moves[g]]}")
+    return ", ".join(parts)
+
+
+def state_violations(model, graph: Graph) -> dict[int, list[str]]:
+    """``state -> ["P1 disconnection", ...]`` for the checks judged on one state."""
+    found: dict[int, list[str]] = {}
+    for i, state in enumerate(graph.states):
+        if not graph.expanded[i]:
+            found[i] = ["P1 disconnection"]
+            continue
+        ctx = model.context(state)
+        hits = [f"{prop} {kind}" for prop, kind, _, check in model.state_checks if check(ctx, model) is not None]
+        if hits:
+            found[i] = hits
+    return found
+
+
+def edge_violations(model, graph: Graph) -> dict[tuple[int, int], list[str]]:
+    """``(state, edge position) -> ["P1e lost-neighbour", ...]`` for the checks judged on one step."""
+    found: dict[tuple[int, int], list[str]] = {}
+    for i, state in enumerate(graph.states):
+        if not graph.edges[i]:
+            continue
+        ctx = model.context(state)
+        for k, (_, (action, _)) in enumerate(graph.edges[i]):
+            after = model.after(state, ctx.moves, action)
+            hits = [f"{prop} {kind}" for prop, kind, _, check in model.step_checks if check(ctx, action, after)]
+            if hits:
+                found[(i, k)] = hits
+    return found
+
+
+def escape_edges(graph: Graph) -> list[tuple[int, int]]:
+    """P2 (Lemma 7): for each initial state with an escape, the last edge of a shortest
+    path on which a robot leaves the state's bounding polygon."""
+    out = []
+    for start in graph.initial:
+        found = escape_path(graph, start)
+        if found is None:
+            continue
+        here = start  # an initial state lies inside its own polygon: the path has an edge
+        for label in found[0]:
+            k = next(k for k, (_, lab) in enumerate(graph.edges[here]) if lab == label)
+            last, here = here, graph.edges[here][k][0]
+        out.append((last, k))
+    return out
+
+
+def livelock_states(model, graph: Graph) -> list[int]:
+    """P3 (Theorem 2): the states of every component of non-gathered states that holds a
+    cycle a fair schedule can follow forever."""
+    out = []
+    for component in livelock_components(graph, model.gathered):
+        _, _, swarm = model.label_path(graph, path_to(graph, int(component[0])))
+        try:
+            fair = model.fair_cycle({graph.states[int(i)] for i in component}, swarm)
+        except SearchLimit as exc:
+            raise InputError(f"verify graph: {exc}") from None
+        if fair is not None:
+            out += [int(i) for i in component]
+    return sorted(out)
+
+
+def _walk_rounds(model, graph: Graph, start, rounds) -> tuple[list[int], list[tuple[int, int]]]:
+    """The states and edges of ``graph`` that labelled SSYNC ``rounds`` pass from ``start``."""
+    swarm = start.copy()
+    here = lambda: model.canonical([(c, h, f, 1) for (c, h), f in zip(swarm.positions, swarm.frames)])
+    i = graph.index[here()[0]]
+    states, edges = [i], []
+    for activated in rounds:
+        state, transform = here()
+        movers = [r for r in activated if swarm.move(model.table, r) != STAY]
+        if movers:
+            action = tuple((g, a) for g, (c, h, f, _) in enumerate(state)
+                           if (a := sum(swarm.positions[r] == apply(transform, c, h) and swarm.frames[r] == f
+                                        for r in movers)))
+            k = next(k for k, (_, label) in enumerate(graph.edges[i]) if label[0] == action)
+            edges.append((i, k))
+            i = graph.edges[i][k][0]
+            states.append(i)
+        swarm.step(model.table, activated)
+        if here()[0] != graph.states[i]:
+            raise AssertionError("the worst-case witness left the state graph")
+    return states, edges
+
+
+def _count(k: int, noun: str) -> str:
+    return f"{k} {noun}{'' if k == 1 else 's'}"
+
+
+def _ssync_worst(model, graph: Graph) -> WorstCase:
+    initial = [graph.states[i] for i in graph.initial]
+    try:
+        egraph, values, component_of, starts = worst_epochs(model, initial)
+    except Unbounded as exc:
+        return WorstCase(f"no worst case: {exc}")
+    per_start = [values[egraph.index[starts[s]]] for s in initial]
+    worst = max(per_start)
+    arg = initial[per_start.index(worst)]
+    start, rounds, _ = witness_rounds(model, egraph, values, component_of, egraph.index[starts[arg]])
+    states, edges = _walk_rounds(model, graph, start, rounds)
+    idle = len(rounds) - len(edges)
+    return WorstCase(f"worst case {_count(worst, 'epoch')} (SSYNC, exact): the highlighted schedule attains it "
+                     f"({_count(len(rounds), 'round')}, {idle} of them moving nobody and not drawn)",
+                     worst, tuple(states), tuple(edges))
+
+
+def _fsync_run(model, graph: Graph, i: int) -> tuple[list[int], list[tuple[int, int]]]:
+    """The one FSYNC run from state ``i`` until it gathers (P1 and P3 known to hold)."""
+    states, edges = [i], []
+    while not model.gathered(graph.states[i]):
+        edges.append((i, 0))
+        i = graph.edges[i][0][0]
+        states.append(i)
+    return states, edges
+
+
+def _fsync_worst(model, graph: Graph) -> WorstCase:
+    runs = [_fsync_run(model, graph, i) for i in graph.initial]
+    states, edges = max(runs, key=lambda run: len(run[1]))
+    return WorstCase(f"worst case {_count(len(edges), 'round')} (FSYNC, exact: the run of every start is unique)",
+                     len(edges), tuple(states), tuple(edges))
+
+
+def worst_case(model, graph: Graph, never_gathers: list[str], n: int) -> WorstCase:
+    """The highlighted schedule of ``n`` robots (see the module docstring), its note saying
+    whether it breaks P4's bound 5/2 (n+1); ``never_gathers`` lists the P1 and P3
+    violations found, which leave the worst case undefined."""
+    if model.scheduler == "async":
+        return WorstCase("no worst case highlighted: epochs are measured under SSYNC and FSYNC")
+    if never_gathers:
+        return WorstCase(f"no worst case: some schedules never gather ({', '.join(never_gathers)})")
+    worst = _fsync_worst(model, graph) if model.scheduler == "fsync" else _ssync_worst(model, graph)
+    bound = bounds(n)["paper"]
+    if worst.epochs <= bound:
+        return worst
+    return WorstCase(f"{worst.note}; P4 violated: above 5/2 (n+1) = {bound}", worst.epochs, worst.states, worst.edges)
+
+
+def _annotations(model, graph: Graph):
+    """Per-state and per-edge violation lists, the livelock and P2 ones included."""
+    states = state_violations(model, graph)
+    edges = edge_violations(model, graph)
+    for i in livelock_states(model, graph):
+        states.setdefault(i, []).append("P3 livelock")
+    for e in escape_edges(graph):
+        edges.setdefault(e, []).append("P2 escape")
+    return states, edges
+
+
+def _digraph(model, graph: Graph, robots, states_bad, edges_bad, worst: WorstCase) -> nx.MultiDiGraph:
+    on_path_states, on_path_edges = set(worst.states), set(worst.edges)
+    start = " ".join(f"({c},{h})" + (f"x{k}" if k > 1 else "") for (c, h), k in Counter(robots).items())
+    g = nx.MultiDiGraph(algorithm=model.table.name, scheduler=model.scheduler, agreement=model.agreement,
+                        configuration=start,
+                        states=len(graph.states), transitions=graph.transitions, worst_case=worst.note)
+    if worst.epochs is not None:
+        g.graph["worst_epochs"] = worst.epochs
+    initial = set(graph.initial)
+    for i, state in enumerate(graph.states):
+        g.add_node(f"s{i}", configuration=configuration_text(model, state), depth=graph.depth[i],
+                   initial=i in initial, gathered=model.gathered(state), expanded=bool(graph.expanded[i]),
+                   on_worst_path=i in on_path_states, violations="; ".join(states_bad.get(i, [])))
+    for i, state in enumerate(graph.states):
+        moves = model.moves(state) if graph.edges[i] else []
+        for k, (j, (action, _)) in enumerate(graph.edges[i]):
+            g.add_edge(f"s{i}", f"s{j}", key=k, label=edge_label(model, state, moves, action),
+                       on_worst_path=(i, k) in on_path_edges, violations="; ".join(edges_bad.get((i, k), [])))
+    return g
+
+
+def state_graph(table, robots, scheduler: str = "ssync", agreement: str = "one-axis",
+                max_states: int = DEFAULT_MAX_STATES) -> StateGraph:
+    """Explore and annotate the state graph of the start ``robots`` (a list of vertices, a
+    vertex once per robot on it).
+
+    Raises
+    ------
+    InputError
+        When the graph has more than ``max_states`` states.
+    """
+    model = MODELS[scheduler](table, agreement)
+    graph = _explore(model, start_states(model, robots), max_states)
+    states_bad, edges_bad = _annotations(model, graph)
+    never = sorted({v for vs in (*states_bad.values(), *edges_bad.values()) for v in vs
+                    if v.split()[0] in ("P1", "P3")})
+    worst = worst_case(model, graph, never, len(robots))
+    return StateGraph(model, graph, _digraph(model, graph, robots, states_bad, edges_bad, worst), worst)
+
+
+# ---------------------------------------------------------------- summary
+
+def summary_lines(sg: StateGraph) -> list[str]:
+    """What the graph shows, in a few lines shared by every format."""
+    g, model = sg.digraph, sg.model
+    gathered = sum(1 for _, d in g.nodes(data=True) if d["gathered"])
+    frames = (f"every frame assignment of the start ({len(sg.explored.initial)} initial states)"
+              if model.frames_explicit else "frames irrelevant (table frame-invariant)")
+    reduced = "translation and mirror" if model.mirror else "translation"
+    bad = Counter()
+    for _, d in g.nodes(data=True):
+        bad.update((v.split()[0], "state") for v in d["violations"].split("; ") if v)
+    for _, _, d in g.edges(data=True):
+        bad.update((v.split()[0], "edge") for v in d["violations"].split("; ") if v)
+    found = ", ".join(f"{prop} on {n} {kind}{'s' if n > 1 else ''}" for (prop, kind), n in sorted(bad.items()))
+    return [f"{model.table.name}, {model.scheduler}, {model.agreement}; start {g.graph['configuration']}",
+            f"{g.graph['states']} states, {g.graph['transitions']} transitions, {gathered} gathered; "
+            f"states up to {reduced}; {frames}",
+            sg.worst.note,
+            f"violations: {found}" if found else "no violation in this graph"]
+
+
+# ---------------------------------------------------------------- drawing
+
+HOP = 12.0  # pixels per grid hop inside a state's box
+PAD = 8.0
+CAPTION = 10.0  # a line of 8-pixel text: the state's number on top, its violations below
+MIN_WIDTH = 64.0
+COLUMN_GAP = 110.0  # room for edge labels between levels
+ROW_GAP = 14.0
+ABOVE = 56.0  # between the legend and the first row: room for loops and edges bowed over the tops
+FRAME_COLOURS = ("#34495e", "#8e44ad", "#16a085", "#d35400")
+GREY, ORANGE, RED = "#95a5a6", "#e67e22", "#c0392b"
+
+
+def _xy(c: int, h: int) -> tuple[float, float]:
+    """Where a vertex lies relative to the origin, in pixels (SPEC §1, y pointing down)."""
+    return c * HOP * math.sqrt(3) / 2, -h * HOP / 2
+
+
+def _box_size(states) -> tuple[float, float]:
+    """One box size for every state: the widest and tallest configuration plus margins."""
+    spans = [(max(g[0] for g in s) - min(g[0] for g in s), max(g[1] for g in s) - min(g[1] for g in s))
+             for s in states]
+    dc = max(w for w, _ in spans)
+    dh = max(t for _, t in spans)
+    return max(dc * HOP * math.sqrt(3) / 2 + 2 * PAD, MIN_WIDTH), dh * HOP / 2 + 2 * PAD + 2 * CAPTION
+
+
+def layout(graph: Graph) -> dict[int, tuple[int, int]]:
+    """``state -> (column, row)``: columns by BFS depth, left to right; within a column the
+    states in the order of their BFS parents' rows, then by number (deterministic, and
+    keeps siblings together)."""
+    place: dict[int, tuple[int, int]] = {}
+    by_depth: dict[int, list[int]] = {}
+    for i, d in enumerate(graph.depth):
+        by_depth.setdefault(d, []).append(i)
+    for d in sorted(by_depth):
+        parent_row = lambda i: -1 if graph.parent[i] is None else place[graph.parent[i][0]][1]
+        for row, i in enumerate(sorted(by_depth[d], key=lambda i: (parent_row(i), i))):
+            place[i] = (d, row)
+    return place
+
+
+def _state_svg(model, state, x: float, y: float, w: float, h: float, caption: str, d: dict) -> list[str]:
+    """One state's box at ``(x, y)``: its robots drawn small, caption, colours for flags."""
+    out = []
+    if d["on_worst_path"]:
+        out.append(f'<rect x="{x - 3:.1f}" y="{y - 3:.1f}" width="{w + 6:.1f}" height="{h + 6:.1f}" rx="5" '
+                   f'fill="none" stroke="{ORANGE}" stroke-width="3"/>')
+    fill = "#d5f5e3" if d["gathered"] else "#ffffff"
+    stroke, width = (RED, 2.2) if d["violations"] else ("#7f8c8d", 2.0 if d["initial"] else 0.8)
+    tip = f'{caption}: {d["configuration"]}' + (f'; {d["violations"]}' if d["violations"] else "")
+    out.append(f'<g><title>{escape(tip)}</title>')
+    out.append(f'<rect x="{x:.1f}" y="{y:.1f}" width="{w:.1f}" height="{h:.1f}" rx="3" fill="{fill}" '
+               f'stroke="{stroke}" stroke-width="{width}"/>')
+    top = caption + (" start" if d["initial"] else "") + (" gathered" if d["gathered"] else "")
+    out.append(f'<text x="{x + 3:.1f}" y="{y + CAPTION - 1:.1f}" font-size="8">{escape(top)}</text>')
+    if d["violations"]:
+        ids = " ".join(dict.fromkeys(v.split()[0] for v in d["violations"].split("; ")))
+        out.append(f'<text x="{x + 3:.1f}" y="{y + h - 3:.1f}" font-size="8" fill="{RED}">{escape(ids)}</text>')
+    xs = [_xy(c, hh) for c, hh, _, _ in state]
+    x0 = x + w / 2 - (max(p[0] for p in xs) + min(p[0] for p in xs)) / 2
+    y0 = y + h / 2 - (max(p[1] for p in xs) + min(p[1] for p in xs)) / 2
+    for (c, hh, f, k), (px, py) in zip(state, xs):
+        frame, pending = _decode(model, f)
+        cx, cy = x0 + px, y0 + py
+        out.append(f'<circle cx="{cx:.1f}" cy="{cy:.1f}" r="4" fill="{FRAME_COLOURS[frame]}"/>')
+        if pending is not None:
+            dx, dy = _xy(*OFFSETS[pending])
+            out.append(f'<line x1="{cx:.1f}" y1="{cy:.1f}" x2="{cx + 0.7 * dx:.1f}" y2="{cy + 0.7 * dy:.1f}" '
+                       f'stroke="{RED}" stroke-width="1.5"/>')
+        if k > 1:
+            out.append(f'<text x="{cx:.1f}" y="{cy + 2.2:.1f}" font-size="6" fill="white" '
+                       f'text-anchor="middle">{k}</text>')
+    out.append("</g>")
+    return out
+
+
+def _control(p0, p2, bend: float) -> tuple[float, float]:
+    """The control point of a quadratic curve from ``p0`` to ``p2`` bowed ``bend`` pixels to
+    the left of its direction (on screen, y pointing down)."""
+    dx, dy = p2[0] - p0[0], p2[1] - p0[1]
+    length = math.hypot(dx, dy) or 1.0
+    return (p0[0] + p2[0]) / 2 + bend * dy / length, (p0[1] + p2[1]) / 2 - bend * dx / length
+
+
+def _at(p0, ctrl, p2, t: float) -> tuple[float, float]:
+    """The point at ``t`` along a quadratic curve."""
+    return tuple((1 - t) ** 2 * a + 2 * t * (1 - t) * c + t ** 2 * b for a, c, b in zip(p0, ctrl, p2))
+
+
+def _route(a, b, w: float, h: float, spread: float):
+    """Start, control and end point of an edge between the boxes at ``a`` and ``b`` (top-left
+    corners): to the next level from right side to left side, within a level bowed out to
+    the right, back to an earlier level bowed over the tops, a loop over its own box."""
+    if a == b:
+        return (a[0] + w * 0.65, a[1]), (a[0] + w / 2, a[1] - 40 - abs(spread)), (a[0] + w * 0.35, a[1])
+    if b[0] > a[0]:
+        p0, p2 = (a[0] + w, a[1] + h / 2), (b[0], b[1] + h / 2)
+        return p0, _control(p0, p2, spread), p2
+    if b[0] == a[0]:
+        p0, p2 = (a[0] + w, a[1] + h / 2), (b[0] + w, b[1] + h / 2)
+        # Downward edges bow less than upward ones, so that a pair both ways stays apart.
+        bend = 20 + abs(spread) + 0.15 * abs(b[1] - a[1]) if b[1] > a[1] else -(38 + abs(spread))
+        return p0, _control(p0, p2, bend), p2
+    p0, p2 = (a[0] + w / 2, a[1]), (b[0] + w / 2, b[1])
+    return p0, _control(p0, p2, 40 + 2 * abs(spread)), p2
+
+
+def _edge_svg(a, b, w: float, h: float, nth: int, of: int, d: dict, position: int) -> list[str]:
+    """An edge (see :func:`_route`); ``nth`` of ``of`` parallel edges fan out, and labels sit
+    at one of three places along the curve by the edge's ``position`` among its source's
+    edges, so that the labels of a fan do not all overlap."""
+    colour = RED if d["violations"] else ORANGE if d["on_worst_path"] else GREY
+    width = 2.2 if d["on_worst_path"] else 1.6 if d["violations"] else 0.8
+    p0, ctrl, p2 = _route(a, b, w, h, (nth - (of - 1) / 2) * 14)
+    mid = _at(p0, ctrl, p2, (0.5, 0.35, 0.65)[position % 3])
+    marker = {RED: "red", ORANGE: "orange", GREY: "grey"}[colour]
+    text = d["label"] + (f' ({d["violations"]})' if d["violations"] else "")
+    return [f'<g><title>{escape(text)}</title>',
+            f'<path d="M{p0[0]:.1f},{p0[1]:.1f} Q{ctrl[0]:.1f},{ctrl[1]:.1f} {p2[0]:.1f},{p2[1]:.1f}" '
+            f'fill="none" stroke="{colour}" stroke-width="{width}" marker-end="url(#arrow-{marker})"/>',
+            f'<text x="{mid[0]:.1f}" y="{mid[1] - 2:.1f}" font-size="7" text-anchor="middle" '
+            f'fill="{colour if colour != GREY else "#555"}">{escape(d["label"])}</text>', "</g>"]
+
+
+LEGEND_ITEMS = (("#d5f5e3", "#7f8c8d", "gathered"), ("#ffffff", RED, "a violation (property id in the caption)"),
+                ("#ffffff", ORANGE, "on the worst-case schedule"), ("#ffffff", "#7f8c8d", "start (thick border)"))
+
+
+def _legend_svg(model, y: float) -> tuple[list[str], float]:
+    """The legend as one line at height ``y``, and where it ends."""
+    out, x = [], 6.0
+    for fill, stroke, text in LEGEND_ITEMS:
+        out.append(f'<rect x="{x:.1f}" y="{y - 9:.1f}" width="14" height="10" fill="{fill}" stroke="{stroke}" '
+                   f'stroke-width="2"/><text x="{x + 18:.1f}" y="{y:.1f}" font-size="10">{escape(text)}</text>')
+        x += 26 + 5.6 * len(text)
+    if model.frames_explicit:
+        for frame in model.frames:
+            text = f"[{FRAME_TAGS[frame]}] {FRAME_NAMES[frame]}"
+            out.append(f'<circle cx="{x + 4:.1f}" cy="{y - 4:.1f}" r="4" fill="{FRAME_COLOURS[frame]}"/>'
+                       f'<text x="{x + 11:.1f}" y="{y:.1f}" font-size="10">{escape(text)}</text>')
+            x += 20 + 5.6 * len(text)
+    if model.scheduler == "async":
+        text = "red tick: a recorded move"
+        out.append(f'<text x="{x:.1f}" y="{y:.1f}" font-size="10">{text}</text>')
+        x += 5.6 * len(text)
+    return out, x
+
+
+def svg_text(sg: StateGraph) -> str:
+    """Every state drawn small, levels by BFS depth left to right, edges labelled."""
+    graph, g = sg.explored, sg.digraph
+    w, h = _box_size(graph.states)
+    lines = summary_lines(sg)
+    legend, legend_end = _legend_svg(sg.model, 15 + 13 * len(lines) + 4)
+    top = 15 + 13 * len(lines) + 4 + ABOVE
+    place = layout(graph)
+    corner = {i: (12 + col * (w + COLUMN_GAP), top + row * (h + ROW_GAP)) for i, (col, row) in place.items()}
+    columns = max(col for col, _ in place.values()) + 1
+    rows = max(row for _, row in place.values()) + 1
+    width = max(24 + columns * w + (columns - 1) * COLUMN_GAP + 60, 6.2 * max(map(len, lines)) + 12,
+                legend_end + 12)
+    height = top + rows * (h + ROW_GAP) + 40
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0f}" height="{height:.0f}" '
+           f'viewBox="0 0 {width:.0f} {height:.0f}" font-family="sans-serif">', "<defs>"]
+    for name, colour in (("grey", GREY), ("orange", ORANGE), ("red", RED)):
+        out.append(f'<marker id="arrow-{name}" markerWidth="8" markerHeight="8" refX="6" refY="3" '
+                   f'orient="auto"><path d="M0,0 L6,3 L0,6 z" fill="{colour}"/></marker>')
+    out.append("</defs>")
+    for k, line in enumerate(lines):
+        weight = ' font-weight="bold"' if k == 0 else ""
+        out.append(f'<text x="6" y="{15 + 13 * k}" font-size="{12 if k == 0 else 11}"{weight}>{escape(line)}</text>')
+    out += legend
+    pairs = Counter((u, v) for u, v in g.edges())
+    seen: Counter = Counter()
+    # Plain edges first, so that highlighted ones are drawn over them.
+    ordered = sorted(g.edges(keys=True, data=True), key=lambda e: (bool(e[3]["violations"]), e[3]["on_worst_path"]))
+    for u, v, k, d in ordered:
+        i, j = int(u[1:]), int(v[1:])
+        out += _edge_svg(corner[i], corner[j], w, h, seen[(u, v)], pairs[(u, v)], d, k)
+        seen[(u, v)] += 1
+    for i, state in enumerate(graph.states):
+        out += _state_svg(sg.model, state, *corner[i], w, h, f"s{i}", g.nodes[f"s{i}"])
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
+# ---------------------------------------------------------------- pages and graph files
+
+STYLE = """
+body { font-family: sans-serif; margin: 2em; color: #222; }
+table { border-collapse: collapse; margin: 0.5em 0; font-size: 0.85em; }
+td, th { border: 1px solid #ccc; padding: 2px 6px; text-align: left; vertical-align: top; }
+th { background: #f4f4f4; }
+.violation { color: #c0392b; } .worst { color: #b9770e; }
+.picture { overflow: auto; border: 1px solid #eee; padding: 4px; max-height: 90vh; }
+"""
+
+LEGEND_HTML = (
+    "Columns are BFS levels from the start; each box is a state in its canonical coordinates "
+    "(doubled coordinates (c, h), drawn at x = c&middot;&radic;3/2, y = h/2), robots as discs with their "
+    "count. Green: gathered. Red border or edge: a violation, named in the caption and the table. "
+    "Orange: the worst-case schedule. Edge labels give the robots activated in the source state's "
+    "coordinates and their move: <code>(c,h) MOVE</code>, <code>(c,h) a/k MOVE</code> for a of the k "
+    "robots on the vertex; under ASYNC <code>look</code> or <code>move</code> of one robot. "
+    "<code>[i]</code>, <code>[m]</code>, <code>[f]</code>, <code>[r]</code>: frame identity, mirror, "
+    "flip-y, rotate-180 (shown only when frames matter); under ASYNC <code>[MOVE]</code>: a recorded move.")
+
+
+def _cell(text: str, cls: str = "") -> str:
+    return f'<td class="{cls}">{escape(text)}</td>' if cls else f"<td>{escape(text)}</td>"
+
+
+def _state_rows(g: nx.MultiDiGraph) -> list[str]:
+    rows = []
+    for n, d in g.nodes(data=True):
+        flags = ", ".join(name for name in ("initial", "gathered", "on_worst_path") if d[name])
+        out = "; ".join(f'{e["label"]} → {v}' + (f' ({e["violations"]})' if e["violations"] else "")
+                        for _, v, e in g.out_edges(n, data=True))
+        rows.append("<tr>" + _cell(n) + _cell(str(d["depth"])) + _cell(d["configuration"])
+                    + _cell(flags.replace("_", " "), "worst" if d["on_worst_path"] else "")
+                    + _cell(d["violations"], "violation") + _cell(out) + "</tr>")
+    return rows
+
+
+def html_text(sg: StateGraph) -> str:
+    """A self-contained page (no script, no network): the summary, the legend, the drawing and
+    a table of every state with its edges."""
+    lines = summary_lines(sg)
+    head = "<tr><th>state</th><th>depth</th><th>configuration</th><th>flags</th><th>violations</th>" \
+           "<th>edges: activated → successor</th></tr>"
+    return "\n".join([
+        '<!DOCTYPE html>', '<html lang="en"><head><meta charset="utf-8">',
+        f"<title>State graph: {escape(lines[0])}</title>", f"<style>{STYLE}</style></head><body>",
+        f"<h1>State graph of {escape(sg.digraph.graph['configuration'])}</h1>",
+        *(f"<p>{escape(line)}</p>" for line in lines), f"<p>{LEGEND_HTML}</p>",
+        '<div class="picture">', svg_text(sg), "</div>",
+        "<h2>States</h2>", "<table>", head, *_state_rows(sg.digraph), "</table>", "</body></html>", ""])
+
+
+def _dot_quote(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _dot_attributes(data: dict) -> list[str]:
+    """Every attribute as DOT text: booleans as true/false, numbers bare, the rest quoted."""
+    out = []
+    for key, value in data.items():
+        if isinstance(value, bool):
+            out.append(f"{key}={'true' if value else 'false'}")
+        elif isinstance(value, int):
+            out.append(f"{key}={value}")
+        else:
+            out.append(f"{key}={_dot_quote(str(value))}")
+    return out
+
+
+def _dot_style(d: dict) -> list[str]:
+    """How Graphviz shows the flags: gathered filled green, violations red, the worst case orange."""
+    style = []
+    if d.get("gathered"):
+        style += ["style=filled", 'fillcolor="#d5f5e3"']
+    if d["violations"]:
+        style += ['color="#c0392b"', "penwidth=2"]
+    elif d["on_worst_path"]:
+        style += ['color="#e67e22"', "penwidth=3"]
+    return style
+
+
+def dot_text(sg: StateGraph) -> str:
+    """The annotated graph in Graphviz's DOT language (written here: no pydot needed); every
+    node and edge attribute of the GraphML file, plus labels and colours for Graphviz."""
+    g = sg.digraph
+    caption = "\\n".join(_dot_quote(line)[1:-1] for line in summary_lines(sg))
+    out = ["digraph state_graph {",
+           f'  graph [{", ".join(_dot_attributes(g.graph))}, label="{caption}", labelloc=t, rankdir=LR];',
+           '  node [shape=box, fontname="monospace", fontsize=9];', "  edge [fontsize=8];"]
+    for n, d in g.nodes(data=True):
+        label = f'"{n}\\n{_dot_quote(d["configuration"])[1:-1]}"'
+        out.append(f"  {n} [{', '.join([f'label={label}'] + _dot_attributes(d) + _dot_style(d))}];")
+    for u, v, k, d in g.edges(keys=True, data=True):
+        out.append(f"  {u} -> {v} [{', '.join([f'key={k}'] + _dot_attributes(d) + _dot_style(d))}];")
+    out.append("}")
+    return "\n".join(out) + "\n"
+
+
+def graphml_text(sg: StateGraph) -> str:
+    """The annotated graph as GraphML (networkx's writer), for yEd, Gephi or networkx."""
+    return "\n".join(nx.generate_graphml(sg.digraph)) + "\n"
+
+
+def render(sg: StateGraph, fmt: str) -> str:
+    """The graph as text in one of :data:`FORMATS`."""
+    return {"svg": svg_text, "html": html_text, "graphml": graphml_text, "dot": dot_text}[fmt](sg)
