@@ -11,6 +11,7 @@ import sys
 from ..errors import ExitCode, InputError
 from .check import _check_parser, cmd_check
 from .common import EXIT_CODES_HELP, _trace_parser
+from .graph import _graph_parser, cmd_graph
 from .info import _enumerate_parser, _table_parser, cmd_enumerate, cmd_table
 from .studies import (
     _impossibility_parser,
@@ -35,6 +36,7 @@ SUBCOMMANDS = {
     "mutants": (_mutants_parser, cmd_mutants),
     "impossibility": (_impossibility_parser, cmd_impossibility),
     "export-promela": (_promela_parser, cmd_export_promela),
+    "graph": (_graph_parser, cmd_graph),
     "synthesize": (_synthesize_parser, cmd_synthesize),
 }
 
@@ -51,6 +53,7 @@ def _top_help() -> str:
             "  mutants     check every single-view mutant (verify mutants --max-robots N)\n"
             "  impossibility  Theorem 1 over all 7^6 two-robot tables (verify impossibility [--json])\n"
             "  export-promela a Promela model of one configuration for SPIN (verify export-promela --config ...)\n"
+            "  graph       one start's whole state graph, drawn or as GraphML/DOT (verify graph --config ...)\n"
             "  synthesize  every table of a family that works up to N (verify synthesize --family no-up --max-robots N)\n\n"
             "Run 'verify --help-check' or 'verify COMMAND --help' for the options.\n\n" + EXIT_CODES_HELP)
 
