@@ -88,8 +88,9 @@ def index_html(doc: dict, violations: dict, witness: dict | None, directory: Pat
         link = (f'<a href="{escape(trace)}">json</a> · <a href="{escape(trace[:-5])}.txt">text</a> · '
                 f'<a href="#{escape(pid)}">pictures</a>') if trace else escape(p["reason"] or "")
         rows.append((escape(pid), escape(p["lemma"]), _status(p["status"]) + (f" ({escape(p['kind'])})" if p["kind"] else ""),
-                     "" if p["first_violation_n"] is None else str(p["first_violation_n"]), link))
-    parts.append(_table(("property", "the paper's claim", "status", "first n", "counterexample"), rows))
+                     "" if p["first_violation_n"] is None else str(p["first_violation_n"]),
+                     escape(p["every_n"]), link))
+    parts.append(_table(("property", "the paper's claim", "status", "first n", "every n", "counterexample"), rows))
     parts.append("<h2>Search</h2>")
     twice = any(r["states_stored"] != r["states"] for r in doc["per_n"])
     parts.append(_table(("n", "initial configurations", "states", "transitions", "seconds")

@@ -11,16 +11,17 @@ from .check import RunResult, property_rows
 from .draw import animated_svg, trace_svg
 from .epochs import bounds
 from .html_report import index_html
+from .locality import every_n, every_n_line
 from .trace import trace_text
 
-__all__ = ["summary_document", "write_reports", "terminal_text", "summary_line"]
+__all__ = ["summary_document", "write_reports", "terminal_text", "summary_line", "write_trace"]
 
 
 def trace_name(prop: str, n: int) -> str:
     return f"traces/{prop}-n{n}"
 
 
-def _write_trace(trace: dict, base: Path):
+def write_trace(trace: dict, base: Path):
     """``base.json`` (the machine form), ``base.txt`` (for a terminal), ``base.svg`` (every
     step side by side) and ``base.animated.svg`` (one step after another)."""
     base.with_suffix(".json").write_text(json.dumps(trace, indent=1) + "\n", encoding="utf-8")
@@ -29,8 +30,14 @@ def _write_trace(trace: dict, base: Path):
     Path(f"{base}.animated.svg").write_text(animated_svg(trace), encoding="utf-8")
 
 
+def _every_n(result: RunResult) -> dict[str, str]:
+    """What the cutoff arguments of :mod:`verifier.locality` say for every n."""
+    return every_n(result.table, result.scheduler, result.agreement, result.multiplicity)
+
+
 def summary_document(result: RunResult) -> dict:
     properties = {}
+    statuses = _every_n(result)
     for row in property_rows(result):
         v = result.violations.get(row["id"])
         properties[row["id"]] = {
@@ -40,6 +47,7 @@ def summary_document(result: RunResult) -> dict:
             "lemma": row["lemma"],
             "kind": row["kind"],
             "reason": row["reason"] or None,
+            "every_n": statuses[row["id"]],
         }
     return {
         "status": result.status,
@@ -54,6 +62,7 @@ def summary_document(result: RunResult) -> dict:
         "per_n": result.per_n,
         "properties": properties,
         "epochs": _epochs_section(result),
+        "every_n": statuses,
         "summary_line": summary_line(result),
     }
 
@@ -79,10 +88,10 @@ def write_reports(result: RunResult, directory: str | Path) -> dict:
         if old.suffix in (".json", ".txt", ".svg", ".png"):
             old.unlink()
     for v in result.violations.values():
-        _write_trace(v.trace, directory / trace_name(v.prop, v.n))
+        write_trace(v.trace, directory / trace_name(v.prop, v.n))
     doc = summary_document(result)
     if result.witness:
-        _write_trace(result.witness, directory / doc["epochs"]["witness"][:-len(".json")])
+        write_trace(result.witness, directory / doc["epochs"]["witness"][:-len(".json")])
     if doc["epochs"]:
         from .plots import epoch_plots
         doc["epochs"]["plots"] = epoch_plots(result, directory)
@@ -108,7 +117,7 @@ def _property_table_rows(doc: dict) -> list[tuple]:
     for pid, p in doc["properties"].items():
         rows.append((pid, p["lemma"], p["status"] + (f" ({p['kind']})" if p["kind"] else ""),
                      "-" if p["first_violation_n"] is None else str(p["first_violation_n"]),
-                     p["trace"] or (p["reason"] or "-")))
+                     p["every_n"], p["trace"] or (p["reason"] or "-")))
     return rows
 
 
@@ -126,7 +135,7 @@ def markdown(result: RunResult, doc: dict) -> str:
     for row, r in zip(_per_n_rows(result), result.per_n):
         lines.append("| " + " | ".join(map(str, row)) + " |"
                      + (f" {r['states_stored']} |" if _stored_twice(result) else ""))
-    lines += ["", "| property | claim | status | first n | trace |", "|---|---|---|---|---|"]
+    lines += ["", "| property | claim | status | first n | every n | trace |", "|---|---|---|---|---|---|"]
     lines += ["| " + " | ".join(row) + " |" for row in _property_table_rows(doc)]
     epochs = _epochs_rows(result)
     if epochs:
@@ -157,7 +166,12 @@ def _epochs_rows(result: RunResult) -> list[tuple]:
 
 
 def summary_line(result: RunResult) -> str:
-    """The fixed last line of every run."""
+    """The fixed last line of every run: the verdict of the search, then what the cutoff
+    arguments say for every n (which never changes the verdict or the exit status)."""
+    return f"{_verdict(result)} {every_n_line(_every_n(result))}"
+
+
+def _verdict(result: RunResult) -> str:
     states = sum(r["states"] for r in result.per_n)
     transitions = sum(r["transitions"] for r in result.per_n)
     done = result.per_n[-1]["n"] if result.per_n else 0
@@ -184,10 +198,10 @@ def terminal_text(result: RunResult, doc: dict, report_dir: str) -> str:
     for (n, init, states, trans, secs), r in zip(_per_n_rows(result), result.per_n):
         lines.append(f"{n:>3}  {init:>22}  {states:>10}  {trans:>12}  {secs:>8}"
                      + (f"  {r['states_stored']:>13}" if _stored_twice(result) else ""))
-    lines += ["", f"{'property':<9} {'claim':<17} {'status':<28} {'first n':>7}  trace"]
-    for pid, lemma, status, first, trace in _property_table_rows(doc):
+    lines += ["", f"{'property':<9} {'claim':<17} {'status':<28} {'first n':>7}  {'every n':<12}  trace"]
+    for pid, lemma, status, first, every, trace in _property_table_rows(doc):
         where = f"{report_dir}/{trace}" if trace.startswith("traces/") else trace
-        lines.append(f"{pid:<9} {lemma:<17} {status:<28} {first:>7}  {where}")
+        lines.append(f"{pid:<9} {lemma:<17} {status:<28} {first:>7}  {every:<12}  {where}")
     epochs = _epochs_rows(result)
     if epochs:
         lines += ["", f"{'n':>3}  {'worst epochs':>12}  {'5/2(n+1)':>8}  {'2n':>4}  {'n/2':>4}  {'FSYNC rounds':>12}  attained by"]

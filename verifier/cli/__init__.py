@@ -21,6 +21,7 @@ from .studies import (
     cmd_impossibility,
     cmd_mutants,
 )
+from .proofs import _prove_parser, cmd_prove
 from .synthesis import _synthesize_parser, cmd_synthesize
 from .traces import _show_parser, cmd_replay, cmd_show
 
@@ -38,6 +39,7 @@ SUBCOMMANDS = {
     "export-promela": (_promela_parser, cmd_export_promela),
     "graph": (_graph_parser, cmd_graph),
     "synthesize": (_synthesize_parser, cmd_synthesize),
+    "prove": (_prove_parser, cmd_prove),
 }
 
 
@@ -54,7 +56,8 @@ def _top_help() -> str:
             "  impossibility  Theorem 1 over all 7^6 two-robot tables (verify impossibility [--json])\n"
             "  export-promela a Promela model of one configuration for SPIN (verify export-promela --config ...)\n"
             "  graph       one start's whole state graph, drawn or as GraphML/DOT (verify graph --config ...)\n"
-            "  synthesize  every table of a family that works up to N (verify synthesize --family no-up --max-robots N)\n\n"
+            "  synthesize  every table of a family that works up to N (verify synthesize --family no-up --max-robots N)\n"
+            "  prove       the local lemmas for every n, by cutoff arguments (verify prove [--json])\n\n"
             "Run 'verify --help-check' or 'verify COMMAND --help' for the options.\n\n" + EXIT_CODES_HELP)
 
 

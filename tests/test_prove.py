@@ -1,0 +1,223 @@
+"""verify prove (verifier.locality): cutoff arguments checked against the bounded search.
+
+The bounded search (``verify``, n <= 8) is the oracle: whenever it finds a local
+property violated, ``prove`` must not say ``proven`` and must produce a
+counterexample from a patch of at most the cutoff; whenever ``prove`` says
+``proven``, the bounded search must find nothing; every patch counterexample
+must be found by the bounded search at no more robots than the patch holds.
+"""
+
+import json
+import random
+
+import pytest
+
+from verifier.check import run
+from verifier.cli import main
+from verifier.configuration import vertices
+from verifier.grid import is_connected
+from verifier.locality import _CHAINS, ARGUMENTS, prove
+from verifier.mutants import single_view_mutants
+from verifier.properties import bounds_of, distance, edge_depth_increased
+from verifier.replay import replay
+from verifier.rules import RuleTable, paper_table
+
+LOCAL = ("P1", "P1e", "P3", "L2", "L3", "L4", "L5", "L6")
+HALVES = {"deadlock": "P3-deadlock", "gathered-moves": "P3-gathered"}
+MUTANTS = single_view_mutants(paper_table())
+EXACT = {a.id: a.exact for a in ARGUMENTS}
+
+
+def _bounded(table, max_robots, **options):
+    return run(table, max_robots=max_robots, properties=LOCAL, stop_when_settled=True, **options)
+
+
+def _shares_a_vertex(trace) -> bool:
+    """Whether the configuration the violating step starts from has two robots on a vertex."""
+    before = trace["steps"][-2]["configuration"] if len(trace["steps"]) > 1 else None
+    if before is None:
+        return len({tuple(r["vertex"]) for r in trace["initial"]}) < len(trace["initial"])
+    cells = [tuple(g["vertex"]) for g in before]
+    return any(g["count"] > 1 for g in before) or len(set(cells)) < len(cells)
+
+
+def _agree(table, max_robots, scheduler="ssync", agreement="one-axis", multiplicity=False):
+    """The relations between ``prove`` and the bounded search up to ``max_robots``."""
+    verdicts = prove(table, scheduler=scheduler, agreement=agreement, multiplicity=multiplicity)
+    result = _bounded(table, max_robots, scheduler=scheduler, agreement=agreement, multiplicity=multiplicity)
+    found = dict(result.violations)
+    if "P3" in found:  # the bounded search reports P3's first violation, of one kind
+        p3 = found.pop("P3")
+        found[HALVES.get(p3.kind, "P3-livelock")] = p3
+    for pid, verdict in verdicts.items():
+        if verdict.status == "bounded" or pid == "P3":
+            continue
+        hit = found.get(pid)
+        if verdict.status == "proven":
+            assert hit is None, f"{table.name}: {pid} proven but violated at n = {hit.n}"
+        if verdict.status == "violated":
+            replay(verdict.trace)
+            m = verdict.trace["n"]
+            assert m <= verdict.cutoff
+            if m <= max_robots:
+                # The patch is an initial configuration of m robots: the search meets it.
+                first = result.violations.get("P3" if pid in HALVES.values() else pid)
+                assert first is not None and first.n <= m, f"{table.name}: {pid}"
+        if hit is not None:
+            assert verdict.status in ("violated", "inconclusive"), f"{table.name}: {pid}"
+            if pid == "P1":
+                # P1 is argued through P1e: a disconnection loses an edge first.
+                assert verdicts["P1e"].status == "violated", table.name
+            if scheduler == "ssync" and EXACT.get(pid):
+                assert hit.n <= verdict.cutoff, f"{table.name}: {pid}"
+                if verdict.status == "inconclusive":
+                    # Only patches with two robots on a vertex fail: the search reached one.
+                    assert not multiplicity and _shares_a_vertex(hit.trace), f"{table.name}: {pid}"
+    return verdicts, result
+
+
+def test_the_paper_table_is_proven_for_every_n():
+    for scheduler in ("ssync", "fsync"):
+        verdicts = prove(paper_table(), scheduler=scheduler)
+        assert {pid for pid, v in verdicts.items() if v.status == "proven"} == {
+            "P1", "P1e", "P3-deadlock", "P3-gathered", "L2", "L3", "L4", "L5", "L6"}
+        assert {pid for pid, v in verdicts.items() if v.status == "bounded"} == {"P2", "P3", "P4"}
+    cutoffs = {pid: v.cutoff for pid, v in prove(paper_table()).items() if v.cutoff}
+    assert cutoffs == {"P1": 10, "P1e": 10, "P3-deadlock": 4, "P3-gathered": 1, "L2": 7, "L3": 5,
+                       "L4": 9, "L5": 5, "L6": 4}
+
+
+@pytest.mark.parametrize("mutant", MUTANTS, ids=[m.label for m in MUTANTS])
+def test_cutoffs_agree_with_the_bounded_search_on_every_mutant(mutant):
+    _agree(mutant.table, 7)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mutant", MUTANTS, ids=[m.label for m in MUTANTS])
+def test_cutoffs_agree_with_the_bounded_search_on_every_mutant_to_8(mutant):
+    _agree(mutant.table, 8)
+
+
+def _random_table(seed: int) -> RuleTable:
+    rng = random.Random(seed)
+    moves = [rng.choice(range(7)) for _ in range(64)]
+    moves[0] = 6
+    return RuleTable(f"random-{seed}", tuple(moves))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_cutoffs_agree_on_random_tables_with_explicit_frames(seed):
+    _agree(_random_table(seed), 4)
+
+
+@pytest.mark.parametrize("agreement", ["two-axis", "direction-only"])
+def test_cutoffs_agree_under_other_agreements(agreement):
+    _agree(paper_table(), 5, agreement=agreement)
+    _agree(_random_table(11), 4, agreement=agreement)
+
+
+def test_cutoffs_agree_under_fsync_and_with_multiplicity():
+    for mutant in MUTANTS[::9]:
+        _agree(mutant.table, 5, scheduler="fsync")
+        _agree(mutant.table, 4, multiplicity=True)
+
+
+def test_a_disconnection_first_seen_at_seven_robots_shows_as_a_p1e_patch():
+    mutant = next(m for m in MUTANTS if m.label == "110110/101101: stay -> SE")
+    assert "P1" not in run(mutant.table, max_robots=6, properties=("P1",)).violations
+    assert run(mutant.table, max_robots=7, properties=("P1",)).violations["P1"].n == 7
+    verdicts = prove(mutant.table)
+    assert verdicts["P1e"].status == "violated"
+    assert verdicts["P1e"].trace["n"] <= 10
+    replay(verdicts["P1e"].trace)
+    assert verdicts["P1"].status == "inconclusive"
+
+
+def test_a_multiplicity_patch_is_inconclusive_without_multiplicity_and_violated_with_it():
+    # The empty view moves N: only a gathered vertex of two robots shows the deepened edge.
+    mutant = next(m for m in MUTANTS if m.label == "000000: stay -> N")
+    assert prove(mutant.table)["L4"].status == "inconclusive"
+    with_several = prove(mutant.table, multiplicity=True)["L4"]
+    assert with_several.status == "violated" and with_several.trace["n"] == 2
+    replay(with_several.trace)
+
+
+def test_direction_only_agreement_breaks_the_local_lemmas_with_real_patches():
+    verdicts = prove(paper_table(), agreement="direction-only")
+    assert verdicts["P1e"].status == verdicts["P3-deadlock"].status == "violated"
+    assert verdicts["P3"].status == "violated"
+    for v in verdicts.values():
+        if v.trace:
+            replay(v.trace)
+
+
+def test_every_patch_is_connected_and_two_robots_share_a_vertex_only_when_marked():
+    for argument in ARGUMENTS:
+        for patch in argument.patches((0, 1)):
+            cells = [g[:2] for g in patch.groups]
+            assert is_connected(vertices(patch.groups)), argument.id
+            assert patch.several == (len(set(cells)) < len(cells) or any(g[3] > 1 for g in patch.groups))
+
+
+def test_the_l4_chains_deepen_the_edge_when_the_robot_moves_onto_it():
+    """Case (c) of L4's argument: the chain keeps the robot's view (every chain cell is two
+    hops away), so its patch shows the deepened edge whichever of SW, NW it moves to."""
+    assert all(distance(cell, (0, 0)) == 2 for _, chain in _CHAINS for cell in chain)
+    patches = [p for a in ARGUMENTS if a.id == "L4" for p in a.patches((0,))]
+    chained = [p for p in patches if any(distance(g[:2], (0, 0)) == 2 for g in p.groups)]
+    assert len(chained) == 2 * 15
+    for patch in chained:
+        occupied = vertices(patch.groups)
+        columns = [c for c, _ in occupied]
+        side = -1 if min(columns) == -1 and not {(-1, 1), (-1, -1)} & occupied else 1
+        assert side == (min(columns) if side < 0 else max(columns))
+        assert not {(side, 1), (side, -1)} & occupied and (side, 3) in occupied
+        for dh in (1, -1):
+            after = [(side, dh, g[2], 1) if i == 0 else g for i, g in enumerate(patch.groups)]
+            assert edge_depth_increased(bounds_of(patch.groups), bounds_of(after))
+
+
+def test_verify_prove_writes_its_document_and_replayable_traces(tmp_path, capsys):
+    assert main(["prove", "--json", "--report-dir", str(tmp_path)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc == json.loads((tmp_path / "prove.json").read_text())
+    assert set(doc) >= {"algorithm", "scheduler", "agreement", "properties"}
+    p1e = doc["properties"]["P1e"]
+    assert (p1e["status"], p1e["cutoff"], p1e["trace"]) == ("proven", 10, None)
+    assert p1e["patches"] > 0 and p1e["argument"]
+    assert doc["properties"]["P2"]["status"] == "bounded"
+
+    assert main(["prove", "--json", "--agreement", "direction-only", "--report-dir", str(tmp_path)]) == 1
+    doc = json.loads(capsys.readouterr().out)
+    trace = doc["properties"]["P1e"]["trace"]
+    assert doc["properties"]["P1e"]["status"] == "violated" and trace.startswith("prove/")
+    assert main(["replay", str(tmp_path / trace)]) == 0
+    capsys.readouterr()
+    # Byte-identical on a second run.
+    first = (tmp_path / "prove.json").read_bytes()
+    main(["prove", "--agreement", "direction-only", "--report-dir", str(tmp_path)])
+    assert (tmp_path / "prove.json").read_bytes() == first
+
+
+def test_verify_prove_refuses_async_and_bad_tables_in_one_line(tmp_path, capsys):
+    assert main(["prove", "--scheduler", "async", "--report-dir", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "async" in err[0]
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"rules": {"0011": "S"}}')
+    assert main(["prove", "--algorithm", str(bad), "--report-dir", str(tmp_path)]) == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_the_run_report_has_an_every_n_column(tmp_path, capsys):
+    assert main(["--max-robots", "3", "--report-dir", str(tmp_path), "--quiet"]) == 0
+    line = capsys.readouterr().out.strip()
+    assert "Every n (verify prove): proven P1, P1e, P3-deadlock" in line and "bounded P2, P3, P4" in line
+    doc = json.loads((tmp_path / "summary.json").read_text())
+    assert doc["properties"]["L2"]["every_n"] == "proven"
+    assert doc["properties"]["P4"]["every_n"] == "bounded"
+    assert "<th>every n</th>" in (tmp_path / "index.html").read_text()
+    assert "| every n |" in (tmp_path / "summary.md").read_text()
+    assert main(["--max-robots", "3", "--scheduler", "async", "--report-dir", str(tmp_path), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert set(doc["every_n"].values()) == {"bounded"}
