@@ -36,7 +36,11 @@ import networkx as nx
 
 from verifier.grid import AGREEMENT_FRAMES, OFFSETS, STAY, frame_move, frame_view
 
-REFERENCE_PROPERTIES = ("P1", "P1e", "P2", "P3", "L2", "L3", "L4", "L5", "L6")
+REFERENCE_PROPERTIES = ("P1", "P1e", "P2", "P3", "P5", "L2", "L3", "L4", "L5", "L6")
+
+#: P5's value when a run left the reference's box before two gathering points were
+#: found: the reference cannot tell, and the comparison skips P5 (see :func:`agrees`).
+UNDECIDED = "undecided"
 
 
 def hop(a, b):
@@ -182,6 +186,59 @@ def leaves_polygon(table, positions, frames, scheduler="ssync"):
     return False
 
 
+def _box(positions, n):
+    """A generous box around an initial configuration; runs that stay in it are decided."""
+    cs = [c for c, _ in positions]
+    hs = [h for _, h in positions]
+    return min(cs) - 2 * n, max(cs) + 2 * n, min(hs) - 4 * n, max(hs) + 4 * n
+
+
+def gathering_points(start, successors, gathered, n):
+    """P5 for one start: breadth first over absolute configurations (labelled robots), the
+    vertices of every gathered configuration reached; stops at two. ``None`` when a run
+    leaves the box first (drifting swarms have unboundedly many configurations)."""
+    c0, c1, h0, h1 = _box(start[0], n)
+    seen, queue, points = {start}, [start], set()
+    for node in queue:
+        pos = node[0]
+        if not all(c0 <= c <= c1 and h0 <= h <= h1 for c, h in pos):
+            return None
+        if gathered(node):
+            points.add(pos[0])
+            if len(points) > 1:
+                return points
+        if not connected(pos):
+            continue
+        for new in successors(node):
+            if new not in seen:
+                seen.add(new)
+                queue.append(new)
+    return points
+
+
+def scattered_gathering(table, initials, n, scheduler="ssync"):
+    """P5 at one n: True, False, or UNDECIDED."""
+    def successors(node):
+        pos, frames = node
+        moves = [robot_move(table, pos, frames, r) for r in range(n)]
+        return [(step(pos, moves, sub), frames) for sub in subsets(n, scheduler)]
+
+    undecided = False
+    for positions, frames in initials:
+        points = gathering_points((tuple(positions), frames), successors, lambda node: len(set(node[0])) == 1, n)
+        if points is None:
+            undecided = True
+        elif len(points) > 1:
+            return True
+    return UNDECIDED if undecided else False
+
+
+def agrees(got, expected) -> bool:
+    """The fast explorer's first violating n against the reference's, skipping what the
+    reference could not decide."""
+    return all(got.get(p) == v for p, v in expected.items() if v != UNDECIDED)
+
+
 def fair_livelock(table, starts, frames_of, n, scheduler="ssync"):
     """A reachable cycle through non-gathered connected states, with an epoch boundary
     (every robot activated since the last one) and a move on it."""
@@ -259,6 +316,12 @@ def reference_first_violations(table, max_robots, agreement="one-axis", multipli
                     todo.append(key)
         if any(leaves_polygon(table, positions, frames, scheduler) for positions, frames in initials):
             bad.add("P2")
+        if first["P5"] is None:
+            verdict = scattered_gathering(table, initials, n, scheduler)
+            if verdict == UNDECIDED:
+                first["P5"] = UNDECIDED
+            elif verdict:
+                bad.add("P5")
         # Any fair livelock projects onto a cycle of moving rounds between live
         # states; only when one exists is the (costly) fairness product built.
         cyclic = not nx.is_directed_acyclic_graph(moving.subgraph(live))
@@ -321,7 +384,7 @@ def naive_worst_epochs(table, positions, frames):
 # recorded move. Looks that see "stay" are explicit events here (they complete a
 # cycle and matter only for fairness).
 
-ASYNC_PROPERTIES = ("P1", "P1e", "P2", "P3", "L3", "L4", "L5", "L6")
+ASYNC_PROPERTIES = ("P1", "P1e", "P2", "P3", "P5", "L3", "L4", "L5", "L6")
 
 
 def async_events(table, pos, frames, pending):
@@ -372,6 +435,22 @@ def async_leaves_polygon(table, positions, frames):
                 seen.add((new, new_pending))
                 todo.append((new, new_pending))
     return False
+
+
+def async_scattered_gathering(table, initials, n):
+    """P5 under ASYNC at one n: True, False, or UNDECIDED."""
+    undecided = False
+    for positions, frames in initials:
+        def successors(node):
+            pos, pending = node
+            return [(new, new_pending) for _, _, _, new, new_pending in async_events(table, pos, frames, pending)]
+
+        points = gathering_points((tuple(positions), (None,) * n), successors, lambda node: async_gathered(*node), n)
+        if points is None:
+            undecided = True
+        elif len(points) > 1:
+            return True
+    return UNDECIDED if undecided else False
 
 
 def async_fair_livelock(table, starts, frames, n):
@@ -433,6 +512,12 @@ def reference_async_first_violations(table, max_robots, agreement="one-axis", mu
                     todo.append(key)
         if any(async_leaves_polygon(table, p, f) for p, f in initials):
             bad.add("P2")
+        if first["P5"] is None:
+            verdict = async_scattered_gathering(table, initials, n)
+            if verdict == UNDECIDED:
+                first["P5"] = UNDECIDED
+            elif verdict:
+                bad.add("P5")
         if "P3" not in bad and first["P3"] is None:
             by_frames = {}
             for positions, frames in initials:

@@ -47,7 +47,7 @@ def test_cli_paper_json_document(tmp_path, capsys):
                                "worst_epochs": 0, "worst_epochs_configuration": [[0, 0, 1]],
                                "fsync_worst_rounds": 0, "epoch_states": 1,
                                "seconds": doc["per_n"][0]["seconds"]}
-    assert set(doc["properties"]) == {"P1", "P1e", "P2", "P3", "P4", "L2", "L3", "L4", "L5", "L6"}
+    assert set(doc["properties"]) == {"P1", "P1e", "P2", "P3", "P4", "P5", "L2", "L3", "L4", "L5", "L6"}
     assert all(p["status"] == "holds" for p in doc["properties"].values())
     assert [r["worst_epochs"] for r in doc["per_n"]] == [0, 1, 2, 3, 4]
     assert all(r["worst_epochs"] <= 2.5 * (r["n"] + 1) for r in doc["per_n"])

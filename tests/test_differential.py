@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from reference import (ASYNC_PROPERTIES, REFERENCE_PROPERTIES, reference_async_first_violations,
+from reference import (ASYNC_PROPERTIES, REFERENCE_PROPERTIES, agrees, reference_async_first_violations,
                        reference_first_violations)
 from verifier.check import run
 from verifier.grid import DIRECTIONS, STAY
@@ -31,7 +31,7 @@ def assert_agree(table, max_robots, agreement="one-axis", multiplicity=False):
     for symmetry in (True, False):
         got = fast_first_violations(table, max_robots, agreement=agreement, multiplicity=multiplicity,
                                     symmetry=symmetry)
-        assert got == expected, f"symmetry={symmetry}"
+        assert agrees(got, expected), f"symmetry={symmetry}"
     return expected
 
 
@@ -80,13 +80,13 @@ def test_tables_that_need_explicit_frames(seed):
 @pytest.mark.parametrize("mutant", MUTANTS[::8], ids=[m.label for m in MUTANTS[::8]])
 def test_mutants_under_fsync(mutant):
     expected = reference_first_violations(mutant.table, 5, scheduler="fsync")
-    assert fast_first_violations(mutant.table, 5, scheduler="fsync") == expected
+    assert agrees(fast_first_violations(mutant.table, 5, scheduler="fsync"), expected)
 
 
 @pytest.mark.parametrize("agreement,n", [("one-axis", 5), ("direction-only", 3)])
 def test_paper_table_under_fsync(agreement, n):
     expected = reference_first_violations(PAPER, n, agreement, scheduler="fsync")
-    assert fast_first_violations(PAPER, n, agreement=agreement, scheduler="fsync") == expected
+    assert agrees(fast_first_violations(PAPER, n, agreement=agreement, scheduler="fsync"), expected)
 
 
 # ---------------------------------------------------------------- ASYNC
@@ -100,19 +100,19 @@ def fast_async(table, max_robots, **kwargs):
 @pytest.mark.parametrize("multiplicity", [False, True])
 def test_paper_table_under_async(multiplicity):
     expected = reference_async_first_violations(PAPER, 4, multiplicity=multiplicity)
-    assert fast_async(PAPER, 4, multiplicity=multiplicity) == expected
+    assert agrees(fast_async(PAPER, 4, multiplicity=multiplicity), expected)
     assert expected["L5"] == 4  # stale moves widen the swarm: Lemma 5 needs SSYNC
 
 
 @pytest.mark.parametrize("mutant", MUTANTS[::8], ids=[m.label for m in MUTANTS[::8]])
 def test_mutants_under_async(mutant):
-    assert fast_async(mutant.table, 4) == reference_async_first_violations(mutant.table, 4)
+    assert agrees(fast_async(mutant.table, 4), reference_async_first_violations(mutant.table, 4))
 
 
 @pytest.mark.parametrize("agreement", ["direction-only", "two-axis"])
 def test_paper_table_under_async_other_agreements(agreement):
     expected = reference_async_first_violations(PAPER, 3, agreement)
-    assert fast_async(PAPER, 3, agreement=agreement) == expected
+    assert agrees(fast_async(PAPER, 3, agreement=agreement), expected)
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -122,4 +122,4 @@ def test_async_tables_that_need_explicit_frames(seed):
     for view in rng.sample(range(64), 4):
         moves[view] = rng.choice(DIRECTIONS + (STAY,))
     table = RuleTable(f"random-{seed}", tuple(moves))
-    assert fast_async(table, 3) == reference_async_first_violations(table, 3)
+    assert agrees(fast_async(table, 3), reference_async_first_violations(table, 3))

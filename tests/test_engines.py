@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from reference import REFERENCE_PROPERTIES, reference_first_violations
+from reference import REFERENCE_PROPERTIES, agrees, reference_first_violations
 from verifier.check import run
 from verifier.engine.check import _epoch_starts, initial_keys
 from verifier.engine.keys import decode_key, encode_groups, layout
@@ -104,14 +104,14 @@ def test_every_mutant_agrees_with_the_reference(chunk):
     tests/test_differential.py; all of them at n <= 5 with ``pytest -m slow``)."""
     for mutant in MUTANTS[chunk::4]:
         expected = reference_first_violations(mutant.table, 4)
-        assert first_violations(run(mutant.table, max_robots=4, engine="compiled")) == expected
+        assert agrees(first_violations(run(mutant.table, max_robots=4, engine="compiled")), expected)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("mutant", MUTANTS, ids=[m.label for m in MUTANTS])
 def test_every_mutant_agrees_with_the_reference_at_five(mutant):
     expected = reference_first_violations(mutant.table, 5)
-    assert first_violations(run(mutant.table, max_robots=5, engine="compiled")) == expected
+    assert agrees(first_violations(run(mutant.table, max_robots=5, engine="compiled")), expected)
 
 
 def _random_table(rng, changes):
@@ -132,7 +132,7 @@ def test_random_tables_agree_in_three_implementations(rng, changes, agreement, m
     n = 3 if agreement == "direction-only" or multiplicity else 4
     result = assert_same_run(table, n, agreement=agreement, multiplicity=multiplicity, scheduler=scheduler)
     expected = reference_first_violations(table, n, agreement, multiplicity, scheduler=scheduler)
-    assert first_violations(result) == expected
+    assert agrees(first_violations(result), expected)
 
 
 # ---------------------------------------------------------------- epochs, value by value

@@ -81,7 +81,7 @@ def test_the_paper_table_is_proven_for_every_n():
         verdicts = prove(paper_table(), scheduler=scheduler)
         assert {pid for pid, v in verdicts.items() if v.status == "proven"} == {
             "P1", "P1e", "P3-deadlock", "P3-gathered", "L2", "L3", "L4", "L5", "L6"}
-        assert {pid for pid, v in verdicts.items() if v.status == "bounded"} == {"P2", "P3", "P4"}
+        assert {pid for pid, v in verdicts.items() if v.status == "bounded"} == {"P2", "P3", "P4", "P5"}
     cutoffs = {pid: v.cutoff for pid, v in prove(paper_table()).items() if v.cutoff}
     assert cutoffs == {"P1": 10, "P1e": 10, "P3-deadlock": 4, "P3-gathered": 1, "L2": 7, "L3": 5,
                        "L4": 9, "L5": 5, "L6": 4}
@@ -212,7 +212,7 @@ def test_verify_prove_refuses_async_and_bad_tables_in_one_line(tmp_path, capsys)
 def test_the_run_report_has_an_every_n_column(tmp_path, capsys):
     assert main(["--max-robots", "3", "--report-dir", str(tmp_path), "--quiet"]) == 0
     line = capsys.readouterr().out.strip()
-    assert "Every n (verify prove): proven P1, P1e, P3-deadlock" in line and "bounded P2, P3, P4" in line
+    assert "Every n (verify prove): proven P1, P1e, P3-deadlock" in line and "bounded P2, P3, P4, P5" in line
     doc = json.loads((tmp_path / "summary.json").read_text())
     assert doc["properties"]["L2"]["every_n"] == "proven"
     assert doc["properties"]["P4"]["every_n"] == "bounded"

@@ -29,6 +29,7 @@ from .scans import (
     InternalError,
     Violation,
     batch_epochs,
+    scan_gathering,
     scan_livelock,
     scan_polygon,
     scan_states,
@@ -111,6 +112,8 @@ def check_batch(spec: RunSpec, n: int, initial: list | None, wanted: frozenset, 
         scan_polygon(finder, model, graph)
     if "P3" in finder.wanted:
         scan_livelock(finder, model, graph)
+    if finder.want("P5"):
+        scan_gathering(finder, model, graph)
     sizes = (len(graph.states), graph.transitions)
     digests = state_digests(graph.states)
     epochs = None

@@ -12,10 +12,12 @@ labelled with the property. :func:`trace_svg` puts the panels side by side,
 from __future__ import annotations
 
 import math
+import re
 from collections import Counter
 from xml.sax.saxutils import escape
 
 from .grid import MOVE_NAMES, OFFSETS
+from .trace import schedules
 
 __all__ = ["trace_svg", "animated_svg", "Panels"]
 
@@ -147,8 +149,27 @@ class Panels:
         return 6.5 * max(len(self.doc["description"]), 40) + 12
 
 
+def _stacked(svgs: list[str]) -> str:
+    """Pictures one above the other, in one picture (a P5 trace's two schedules)."""
+    sizes = [tuple(float(x) for x in re.match(r'<svg [^>]*width="([\d.]+)" height="([\d.]+)"', s).groups())
+             for s in svgs]
+    width, height = max(w for w, _ in sizes), sum(h for _, h in sizes)
+    out = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width:.0f}" height="{height:.0f}" '
+           f'viewBox="0 0 {width:.0f} {height:.0f}">']
+    y = 0.0
+    for svg, (_, h) in zip(svgs, sizes):
+        out.append(f'<svg x="0" y="{y:.0f}"' + svg[len("<svg"):].rstrip("\n").removesuffix("</svg>") + "</svg>")
+        y += h
+    out.append("</svg>")
+    return "\n".join(out) + "\n"
+
+
 def trace_svg(doc: dict) -> str:
-    """Every state of a trace, side by side, numbered."""
+    """Every state of a trace, side by side, numbered; the two schedules of a P5 trace one
+    above the other."""
+    parts = schedules(doc)
+    if len(parts) > 1:
+        return _stacked([trace_svg(part) for part in parts])
     p = Panels(doc)
     width = max(len(p.states) * (p.width + GAP), p.title_width())
     out = p.header(width)
@@ -159,7 +180,11 @@ def trace_svg(doc: dict) -> str:
 
 
 def animated_svg(doc: dict, seconds_per_step: float = 1.2) -> str:
-    """The states of a trace one after another, looping (SMIL, no script)."""
+    """The states of a trace one after another, looping (SMIL, no script); the two
+    schedules of a P5 trace one above the other."""
+    parts = schedules(doc)
+    if len(parts) > 1:
+        return _stacked([animated_svg(part, seconds_per_step) for part in parts])
     p = Panels(doc)
     count = len(p.states)
     out = p.header(max(p.width + GAP, p.title_width()))

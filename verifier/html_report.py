@@ -10,6 +10,7 @@ from html import escape
 from pathlib import Path
 
 from .draw import trace_svg
+from .trace import schedules
 
 __all__ = ["index_html", "trace_html"]
 
@@ -66,9 +67,12 @@ def _steps_table(doc: dict) -> str:
 def _trace_section(doc: dict, links: str) -> str:
     initial = " ".join(f"{r['robot']}@({r['vertex'][0]},{r['vertex'][1]})"
                        + ("" if r["frame"] == "identity" else f" {r['frame']}") for r in doc["initial"])
+    tables = [_steps_table(part) for part in schedules(doc)]
+    if len(tables) > 1:
+        tables[1] = "<p>The other schedule, from the same start:</p>" + tables[1]
     return (f"<p>{escape(doc['description'])}. {links}</p>"
             f"<p>Initial robots: {escape(initial)}. Coordinates: {escape(doc['units'])}.</p>"
-            f'<div class="picture">{trace_svg(doc)}</div>{_steps_table(doc)}')
+            f'<div class="picture">{trace_svg(doc)}</div>' + "".join(tables))
 
 
 def index_html(doc: dict, violations: dict, witness: dict | None, directory: Path) -> str:

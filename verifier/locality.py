@@ -103,7 +103,8 @@ patch's first occupied cell among NE, SE and S: it and its neighbours (at most
 
 **Bounded** (no local argument): P2 (the polygon is the initial configuration's
 and a robot's escape depends on the whole run), the livelock half of P3 (a fair
-cycle of the whole state graph) and P4 (epochs count rounds of the whole swarm).
+cycle of the whole state graph), P4 (epochs count rounds of the whole swarm) and
+P5 (where a schedule gathers depends on the whole run).
 """
 
 from __future__ import annotations
@@ -360,8 +361,9 @@ BOUNDED = {
     "P2": "the polygon is the initial configuration's: whether a robot leaves it depends on the whole run",
     "P3": "the livelock half depends on the whole configuration (a fair cycle of the global state graph)",
     "P4": "epochs count rounds of the whole swarm",
+    "P5": "where a schedule gathers depends on the whole run",
 }
-_ORDER = ("P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P4", "L2", "L3", "L4", "L5", "L6")
+_ORDER = ("P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P4", "P5", "L2", "L3", "L4", "L5", "L6")
 
 
 def _trace(model, patch: Patch, prop: str, kind: str, text: str, action) -> dict:

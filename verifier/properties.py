@@ -32,6 +32,7 @@ PROPERTIES = (
     Property("P2", "Lemma 7", "every robot stays inside the bounding polygon"),
     Property("P3", "Theorem 2", "no deadlock, no fair livelock, gathered stays gathered"),
     Property("P4", "Theorems 3-4", "worst-case epochs <= 5/2 (n+1)"),
+    Property("P5", "Gupta & Kulkarni", "every schedule that gathers gathers on the same vertex"),
     Property("L2", "Lemma 2", "robots on H_t move strictly down; no move goes up"),
     Property("L3", "Lemma 3", "a non-extreme robot on e_l or e_r does not move"),
     Property("L4", "Lemma 4", "the depth of e_l (e_r) never increases while it keeps its column"),

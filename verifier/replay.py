@@ -158,19 +158,33 @@ def replay(doc: dict, table=None) -> str:
                "direction-only": ("identity", "mirror", "flip-y", "rotate-180")}[doc["agreement"]]
     if any(FRAME_NAMES[f] not in allowed for f in frames):
         raise ReplayError("a robot has a frame its agreement level does not allow")
+    if doc["property"] == "P5":
+        return _replay_pair(doc, table, positions, frames)
     if doc["scheduler"] == "async":
         return _replay_async(doc, table, AsyncSwarm(positions, frames))
-    swarm = Swarm(positions, frames)
+    history, activations, moves_taken = _rounds(doc, table, Swarm(positions, frames), doc["steps"])
+    if not _check_violation(doc, table, history, activations, moves_taken):
+        raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
+    if doc["kind"] == "worst-case":
+        return (f"replayed: {len(doc['steps'])} steps, n = {len(positions)}; the schedule gathers "
+                f"in epoch {doc['epochs']} as claimed")
+    return (f"replayed: {len(doc['steps'])} steps, n = {len(positions)}; "
+            f"{doc['property']} ({doc['kind']}) is violated as claimed")
+
+
+def _rounds(doc, table, swarm: Swarm, steps):
+    """Re-execute SSYNC or FSYNC rounds: the robots after each, who was activated, their moves."""
     if not _connected(swarm.positions):
         raise ReplayError("the initial configuration is not connected")
+    n = len(swarm.positions)
     history, activations, moves_taken = [swarm.copy()], [], []
-    for k, step in enumerate(doc["steps"], 1):
+    for k, step in enumerate(steps, 1):
         if not _connected(swarm.positions):
             raise ReplayError(f"step {k} starts from a disconnected configuration")
         woken = [r for entry in step["activated"] for r in entry["robots"]]
-        if not woken or len(set(woken)) != len(woken) or not set(woken) <= set(range(len(positions))):
+        if not woken or len(set(woken)) != len(woken) or not set(woken) <= set(range(n)):
             raise ReplayError(f"step {k}: the activated robots must be distinct, known and not none")
-        if doc["scheduler"] == "fsync" and len(woken) != len(positions):
+        if doc["scheduler"] == "fsync" and len(woken) != n:
             raise ReplayError(f"step {k}: under fsync every robot is activated every round")
         for entry in step["activated"]:
             for r in entry["robots"]:
@@ -185,20 +199,47 @@ def replay(doc: dict, table=None) -> str:
         if swarm.groups() != step["configuration"]:
             raise ReplayError(f"step {k}: the configuration after the step differs from the trace")
         history.append(swarm.copy())
-    if not _check_violation(doc, table, history, activations, moves_taken):
-        raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
-    if doc["kind"] == "worst-case":
-        return (f"replayed: {len(doc['steps'])} steps, n = {len(positions)}; the schedule gathers "
-                f"in epoch {doc['epochs']} as claimed")
-    return (f"replayed: {len(doc['steps'])} steps, n = {len(positions)}; "
-            f"{doc['property']} ({doc['kind']}) is violated as claimed")
+    return history, activations, moves_taken
+
+
+def _replay_pair(doc, table, positions, frames) -> str:
+    """P5: both schedules are legal from the same start and end gathered, on different vertices."""
+    ends = []
+    for steps in (doc["steps"], (doc.get("other") or {}).get("steps")):
+        if not isinstance(steps, list):
+            raise ReplayError("a P5 trace holds two schedules, 'steps' and 'other'")
+        if doc["scheduler"] == "async":
+            final = _events(table, AsyncSwarm(positions, frames), steps)[0][-1]
+            gathered = final.gathered()
+        else:
+            final = _rounds(doc, table, Swarm(positions, frames), steps)[0][-1]
+            gathered = len(set(final.positions)) == 1
+        if not gathered:
+            raise ReplayError("a schedule of the pair does not end gathered")
+        ends.append(list(final.positions[0]))
+    if ends[0] == ends[1]:
+        raise ReplayError("both schedules gather on the same vertex")
+    if doc.get("gathering_points") != ends:
+        raise ReplayError(f"the schedules gather on {ends}, not on the claimed {doc.get('gathering_points')}")
+    return (f"replayed: two schedules of {len(doc['steps'])} and {len(doc['other']['steps'])} steps, "
+            f"n = {len(positions)}, gathering on {tuple(ends[0])} and {tuple(ends[1])}; "
+            f"P5 ({doc['kind']}) is violated as claimed")
 
 
 def _replay_async(doc, table, swarm: AsyncSwarm) -> str:
+    history, events = _events(table, swarm, doc["steps"])
+    if not _check_async_violation(doc, table, history, events):
+        raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
+    return (f"replayed: {len(doc['steps'])} events, n = {len(swarm.positions)}; "
+            f"{doc['property']} ({doc['kind']}) is violated as claimed")
+
+
+def _events(table, swarm: AsyncSwarm, steps):
+    """Re-execute ASYNC events: the robots after each, and each (event, robot, move)."""
     if not _connected(swarm.positions):
         raise ReplayError("the initial configuration is not connected")
     history, events = [swarm.copy()], []
-    for k, step in enumerate(doc["steps"], 1):
+    for k, step in enumerate(steps, 1):
         if not _connected(swarm.positions):
             raise ReplayError(f"step {k} starts from a disconnected configuration")
         r, kind = step.get("robot"), step.get("event")
@@ -213,10 +254,7 @@ def _replay_async(doc, table, swarm: AsyncSwarm) -> str:
             raise ReplayError(f"step {k}: the configuration after the step differs from the trace")
         history.append(swarm.copy())
         events.append((kind, r, move))
-    if not _check_async_violation(doc, table, history, events):
-        raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
-    return (f"replayed: {len(doc['steps'])} events, n = {len(swarm.positions)}; "
-            f"{doc['property']} ({doc['kind']}) is violated as claimed")
+    return history, events
 
 
 def _check_async_violation(doc, table, history, events) -> bool:

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 from .epochs import Unbounded, bounds, fsync_rounds, witness_rounds, worst_epochs
 from .explore import Limits, path_to
+from .gathering_point import gathering_pair, reachable_points, scattered
 from .livelock import livelock_components
 from .polygon import escape_path, leaves_polygon, polygon_of, reachable_extremes
 from .properties import PROPERTIES
@@ -23,7 +24,8 @@ from .replay import ReplayError, replay
 from .trace import Swarm, build_trace, swarm_of_state
 
 __all__ = ["InternalError", "Violation", "Finder", "scan_states", "scan_polygon", "scan_livelock",
-           "batch_epochs", "epochs_record", "record_escape", "record_livelock", "BY_ID"]
+           "scan_gathering", "batch_epochs", "epochs_record", "record_escape", "record_livelock",
+           "record_pair", "BY_ID"]
 
 BY_ID = {p.id: p for p in PROPERTIES}
 
@@ -52,10 +54,10 @@ class Finder:
     def want(self, prop: str) -> bool:
         return prop in self.wanted and prop not in self.found
 
-    def record(self, prop, kind, description, start: Swarm, rounds, loop_back_to=None):
+    def record(self, prop, kind, description, start: Swarm, rounds, loop_back_to=None, other=None):
         doc = build_trace(prop=BY_ID[prop], kind=kind, description=description, table=self.model.table,
                           scheduler=self.model.scheduler, agreement=self.model.agreement,
-                          start=start, rounds=rounds, loop_back_to=loop_back_to)
+                          start=start, rounds=rounds, loop_back_to=loop_back_to, other=other)
         try:
             replay(doc)
         except ReplayError as exc:
@@ -124,6 +126,30 @@ def record_escape(finder: Finder, model, graph, leaving):
     start, rounds, _ = model.label_path(graph, path)
     finder.record("P2", "escape", "a robot leaves the bounding polygon of the initial configuration",
                   start, rounds)
+
+
+def scan_gathering(finder: Finder, model, graph):
+    """P5 over the shared graph (:mod:`verifier.gathering_point`), then the shortest pair of
+    schedules from the starts that gather on two or more vertices."""
+    record_pair(finder, model, graph, scattered(graph, reachable_points(graph, model.gathered)))
+
+
+def record_pair(finder: Finder, model, graph, starts):
+    """Record P5 with a pair of schedules from one of the initial states ``starts`` (in
+    order; known to gather on two or more vertices) that gather on different vertices,
+    the second of them as short as possible (the earliest start among equals)."""
+    best = None
+    for i in starts:
+        found = gathering_pair(graph, i, model.gathered, None if best is None else len(best[1]) - 2)
+        if found is not None and (best is None or len(found[1]) < len(best[1])):
+            best = found
+    if best is None:
+        return
+    first, second, p, q = best
+    start, rounds, _ = model.label_path(graph, first)
+    _, other, _ = model.label_path(graph, second)
+    finder.record("P5", "two-points", f"two schedules from one start gather on different vertices, "
+                  f"({p[0]},{p[1]}) and ({q[0]},{q[1]})", start, rounds, other=other)
 
 
 def scan_livelock(finder: Finder, model, graph):

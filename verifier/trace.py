@@ -19,7 +19,7 @@ from .picture import grid_lines
 from .rules import RuleTable, table_document
 
 __all__ = ["Swarm", "AsyncSwarm", "build_trace", "trace_text", "load_trace", "ReplayError", "FORMAT",
-           "epoch_numbers", "swarm_of_state", "pick_robots"]
+           "epoch_numbers", "swarm_of_state", "pick_robots", "schedules"]
 
 FORMAT = "verifier-trace/1"
 UNITS = "doubled coordinates (c, h): x = c*sqrt(3)/2, y = h/2; one hop = 1 column or 2 heights"
@@ -132,13 +132,44 @@ def pick_robots(swarm: Swarm, vertex, frame: int, count: int, taken: set) -> lis
 
 
 def build_trace(*, prop, kind: str, description: str, table: RuleTable, scheduler: str, agreement: str,
-                start: Swarm, rounds, loop_back_to: int | None = None, epochs: int | None = None) -> dict:
+                start: Swarm, rounds, loop_back_to: int | None = None, epochs: int | None = None,
+                other=None) -> dict:
     """Run ``rounds`` (each a list of activated robot names) from ``start`` and record the trace.
 
     With ``epochs`` (a worst-case witness, P4) every step is marked with the
     epoch it belongs to (SPEC §6) and the document claims that gathering happens
-    in epoch ``epochs``.
+    in epoch ``epochs``. With ``other`` (P5: a second schedule from the same start)
+    the document also holds ``other``'s steps and the vertices both schedules
+    gather on.
     """
+    steps, swarm = _steps(table, scheduler, start, rounds, epochs is not None)
+    doc = {
+        "format": FORMAT,
+        "property": prop.id,
+        "lemma": prop.lemma,
+        "kind": kind,
+        "description": description,
+        "scheduler": scheduler,
+        "agreement": agreement,
+        "algorithm": table_document(table),
+        "n": len(start.positions),
+        "units": UNITS,
+        "initial": [{"robot": r, "vertex": list(p), "frame": FRAME_NAMES[f]}
+                    for r, (p, f) in enumerate(zip(start.positions, start.frames))],
+        "steps": steps,
+        "loop_back_to": loop_back_to,
+    }
+    if epochs is not None:
+        doc["epochs"] = epochs
+    if other is not None:
+        other_steps, other_swarm = _steps(table, scheduler, start, other, False)
+        doc["other"] = {"steps": other_steps}
+        doc["gathering_points"] = [list(swarm.positions[0]), list(other_swarm.positions[0])]
+    return doc
+
+
+def _steps(table: RuleTable, scheduler: str, start: Swarm, rounds, with_epochs: bool):
+    """The trace steps of ``rounds`` from ``start``, and the robots after the last one."""
     swarm = start.copy()
     steps = []
     epoch_of = epoch_numbers(rounds, len(start.positions)) if scheduler != "async" else []
@@ -165,27 +196,19 @@ def build_trace(*, prop, kind: str, description: str, table: RuleTable, schedule
                           for (v, f, m), ids in sorted(entries.items(), key=lambda x: (-x[0][0][1], x[0][0][0], x[0][1]))],
             "configuration": swarm.groups(),
         })
-        if epochs is not None:
+        if with_epochs:
             steps[-1]["epoch"] = epoch_of[k - 1]
-    doc = {
-        "format": FORMAT,
-        "property": prop.id,
-        "lemma": prop.lemma,
-        "kind": kind,
-        "description": description,
-        "scheduler": scheduler,
-        "agreement": agreement,
-        "algorithm": table_document(table),
-        "n": len(start.positions),
-        "units": UNITS,
-        "initial": [{"robot": r, "vertex": list(p), "frame": FRAME_NAMES[f]}
-                    for r, (p, f) in enumerate(zip(start.positions, start.frames))],
-        "steps": steps,
-        "loop_back_to": loop_back_to,
-    }
-    if epochs is not None:
-        doc["epochs"] = epochs
-    return doc
+    return steps, swarm
+
+
+def schedules(doc: dict) -> list[dict]:
+    """A trace as traces of one schedule each: a P5 trace holds two from one start."""
+    if "other" not in doc:
+        return [doc]
+    first = {k: v for k, v in doc.items() if k != "other"}
+    second = {**first, "steps": doc["other"]["steps"],
+              "description": f"the other schedule, from the same start: {doc['description']}"}
+    return [first, second]
 
 
 def epoch_numbers(rounds, n: int) -> list[int]:
@@ -222,7 +245,18 @@ def _marks(groups) -> dict:
 
 
 def trace_text(doc: dict) -> str:
-    """The trace for people: numbered steps, the activation, and a staggered picture after each."""
+    """The trace for people: numbered steps, the activation, and a staggered picture after each
+    (a P5 trace: both schedules, one after the other)."""
+    parts = schedules(doc)
+    if len(parts) > 1:
+        (c1, h1), (c2, h2) = doc["gathering_points"]
+        return (_schedule_text(parts[0]) + f"\nThe first schedule gathers on ({c1},{h1}). "
+                f"The other schedule, from the same start, gathers on ({c2},{h2}):\n\n"
+                + _schedule_text(parts[1]))
+    return _schedule_text(doc)
+
+
+def _schedule_text(doc: dict) -> str:
     initial = [{"vertex": r["vertex"], "frame": r["frame"], "count": 1} for r in doc["initial"]]
     configs = [initial] + [s["configuration"] for s in doc["steps"]]
     window = {}

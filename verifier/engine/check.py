@@ -18,10 +18,11 @@ from numba import njit
 from ..batches import BatchResult
 from ..epochs import EpochModel, witness_rounds
 from ..explore import Limits, path_to
-from ..scans import Finder, epochs_record, record_escape, record_livelock
+from ..scans import Finder, epochs_record, record_escape, record_livelock, record_pair
 from ..trace import swarm_of_state
 from .animals import animal_cells
 from .extremes import own_extremes, reachable_extremes
+from .gathering import reachable_point_counts
 from .graph import EngineMismatch, LazyGraph
 from .keys import canonical_key, decode_key, encode_groups, pack_codes, unpack_codes
 from .model import tables_of
@@ -144,6 +145,21 @@ def _scan_polygon(finder, model, graph: LazyGraph):
     record_escape(finder, model, graph, initial[leaves].tolist())
 
 
+def _scan_gathering(finder, model, graph: LazyGraph):
+    """P5: the gathering points every state reaches over the condensation, then the
+    shortest pair of schedules from the starts with two or more
+    (:func:`verifier.scans.scan_gathering`)."""
+    compiled = graph.compiled
+    own = own_extremes(compiled.lay.array, compiled.keys)
+    comp, order, start = _components(compiled, np.ones(compiled.states, dtype=bool))
+    gathered = ((compiled.flags & GATHERED) != 0).astype(np.uint8)
+    # A gathered state's vertex is its only column and its top row.
+    counts = reachable_point_counts(compiled.indptr, compiled.indices, compiled.labels, gathered,
+                                    own[:, 0].copy(), own[:, 2].copy(), comp, order, start)
+    initial = graph.initial
+    record_pair(finder, model, graph, initial[counts[initial] > 1].tolist())
+
+
 def _scan_livelock(finder, model, graph: LazyGraph):
     """The fair-cycle half of P3: components of rounds among expanded non-gathered states
     that hold a cycle, soonest reached first, each searched for a fair cycle in python."""
@@ -230,6 +246,8 @@ def check_batch(spec, n: int, initial, wanted: frozenset, epochs_blocked: bool, 
         _scan_polygon(finder, model, graph)
     if "P3" in finder.wanted:
         _scan_livelock(finder, model, graph)
+    if finder.want("P5"):
+        _scan_gathering(finder, model, graph)
     sizes = (compiled.states, compiled.transitions)
     # A batch among several: its keys, to count distinct states over the batches.
     digests = None if initial is None else compiled.keys.copy()

@@ -1,0 +1,138 @@
+"""P5 (Gupta & Kulkarni, EDCC 2024): the gathering point is determined by the initial configuration.
+
+The follow-up paper argues that Algorithm 1 is lattice-linear, so every schedule
+from one initial configuration that gathers gathers on the same vertex. A
+violation is two schedules from one start that reach gathered configurations
+on different vertices (in the start's coordinates). A schedule *gathers on* the
+vertex of every gathered configuration it reaches; when gathering is permanent
+(P3) that is the vertex it ends on. With explicit frames the frames are part of
+the initial configuration: the adversary fixes them once (SPEC §2), and P5 asks
+about the scheduler's choices after that.
+
+States are stored up to translation (and mirror), so the vertex is tracked
+relative to each state's own coordinates: every state gets its *reachable
+gathering points*, the vertices (in its own coordinates) of the gathered states
+reachable from it, itself included. Like P2's reachable extremes
+(:mod:`verifier.polygon`) they do not depend on which start led to the state,
+so one bottom-up pass over the condensation serves every start, along the
+transforms the edges carry. Only "none, one, or two or more" matters, so a set
+keeps at most two points: the image of a set of two or more points under a
+transform (injective) has two or more. Inside a strongly connected component
+the transforms around a cycle compose to a *loop*, and the component's points
+are closed under every loop (the same state, placed by the loop, reaches them
+again): a loop that moves a point, a translation or a reflection off the
+point, gives a second point.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+from .configuration import IDENTITY, Transform, apply, compose
+from .explore import Graph, strongly_connected_components
+from .polygon import inverse
+
+__all__ = ["Points", "reachable_points", "scattered", "gathering_pair", "gathering_vertex"]
+
+#: At most two distinct gathering points, sorted; two stands for "two or more".
+Points = tuple[tuple[int, int], ...]
+
+
+def _image(points: Points, t: Transform) -> Points:
+    return tuple(sorted(apply(t, c, h) for c, h in points))
+
+
+def _union(a: Points, b: Points) -> Points:
+    return tuple(sorted(set(a) | set(b))[:2])
+
+
+def gathering_vertex(state) -> tuple[int, int]:
+    """The vertex of a gathered state, in its own coordinates."""
+    return state[0][0], state[0][1]
+
+
+def reachable_points(graph: Graph, gathered) -> list[Points]:
+    """The reachable gathering points of every state, in its own coordinates; ``gathered``
+    is the model's test of a gathered state."""
+    result: list[Points] = [()] * len(graph.states)
+    succ = lambda i: (j for j, _ in graph.edges[i])
+    for component in strongly_connected_components(range(len(graph.states)), succ):
+        members = set(component)
+        root = component[0]
+        to_root: dict[int, Transform] = {root: IDENTITY}
+        queue = deque([root])
+        while queue:
+            u = queue.popleft()
+            for v, (_, t) in graph.edges[u]:
+                if v in members and v not in to_root:
+                    to_root[v] = compose(to_root[u], t)
+                    queue.append(v)
+        loops = set()
+        total: Points = ()
+        for u in component:
+            if gathered(graph.states[u]):
+                total = _union(total, _image((gathering_vertex(graph.states[u]),), to_root[u]))
+            for v, (_, t) in graph.edges[u]:
+                if v in members:
+                    loop = compose(compose(to_root[u], t), inverse(to_root[v]))
+                    if loop != IDENTITY:
+                        loops.add(loop)
+                else:
+                    total = _union(total, _image(result[v], compose(to_root[u], t)))
+        for loop in sorted(loops):
+            total = _union(total, _image(total, loop))
+        for u in component:
+            result[u] = _image(total, inverse(to_root[u]))
+    return result
+
+
+def scattered(graph: Graph, points: list[Points]) -> list[int]:
+    """The initial states, in order, from which schedules gather on two or more vertices."""
+    return [i for i in graph.initial if len(points[i]) > 1]
+
+
+def gathering_pair(graph: Graph, start: int, gathered, max_depth: int | None = None):
+    """Two schedules from initial state ``start`` that gather on different vertices: the
+    shortest that gathers at all, and the shortest that gathers elsewhere.
+
+    A breadth-first search over ``(state, transform)`` pairs, the transform placing
+    the state in the start's coordinates. Returns two paths (``(state, label)`` lists
+    as :func:`verifier.explore.path_to` gives) and the two vertices, or ``None`` if
+    no such pair is found within ``max_depth`` rounds.
+    """
+    begin = (start, IDENTITY)
+    parent: dict = {begin: None}
+    frontier = [begin]
+    first = None
+    depth = 0
+    while frontier:
+        following = []
+        for node in frontier:
+            i, t = node
+            if gathered(graph.states[i]):
+                point = apply(t, *gathering_vertex(graph.states[i]))
+                if first is None:
+                    first = (node, point)
+                elif point != first[1]:
+                    return _walk(parent, first[0]), _walk(parent, node), first[1], point
+            if max_depth is not None and depth >= max_depth:
+                continue
+            for j, label in graph.edges[i]:
+                child = (j, compose(t, label[1]))
+                if child not in parent:
+                    parent[child] = (node, label)
+                    following.append(child)
+        frontier = following
+        depth += 1
+    return None
+
+
+def _walk(parent, node) -> list:
+    """The path from the search's start to ``node``, as ``(state, label)`` pairs."""
+    path = []
+    while parent[node] is not None:
+        prev, label = parent[node]
+        path.append((node[0], label))
+        node = prev
+    path.append((node[0], None))
+    return path[::-1]
