@@ -1,5 +1,6 @@
 """Rule tables: a move for each of the 64 views, the paper's Algorithm 1 derived from its
-definitions, and loading/validating tables in the SPEC §3 JSON format.
+definitions, loading/validating tables in the SPEC §3 JSON format, and the picture of a
+table that ``verify table`` prints.
 
 A view is the 6-bit occupancy mask of a robot's neighbours in its *local* frame
 (bit order N, NE, SE, S, SW, NW); a move is a direction index or ``STAY``
@@ -10,16 +11,18 @@ from __future__ import annotations
 
 import functools
 import json
+from html import escape
 from pathlib import Path
 from typing import NamedTuple
 
-from .errors import InputError
+from .errors import InputError, TableError
 from .grid import (AGREEMENT_FRAMES, MOVE_NAMES, N, NE, NW, S, SE, STAY, SW,
                    frame_move, frame_view, parse_view_key, view_key)
+from .picture import LEGEND, side_by_side, view_picture
 
 __all__ = [
     "RuleTable", "is_extreme", "named_positions", "paper_move", "paper_table",
-    "is_invariant", "load_table", "table_document", "resolve_table",
+    "is_invariant", "load_table", "parse_table", "table_of", "table_document", "resolve_table",
 ]
 
 VIEWS = range(64)
@@ -27,13 +30,133 @@ _MOVE_BY_NAME = {name: i for i, name in enumerate(MOVE_NAMES)}
 
 
 class RuleTable(NamedTuple):
-    """An algorithm: ``moves[view]`` is the local move for each of the 64 local views."""
+    """An algorithm: ``moves[view]`` is the local move for each of the 64 local views.
+
+    A view is a 6-bit mask of the occupied neighbours in the robot's own frame (bit
+    order N, NE, SE, S, SW, NW; written as a key such as ``"001000"``, only SE
+    occupied); a move is an index into :data:`verifier.grid.MOVE_NAMES`. Tables
+    are plain tuples: equal when name and moves are.
+
+    Examples
+    --------
+    >>> paper = RuleTable.paper()
+    >>> paper.to_dict()["rules"]["001000"]
+    'SE'
+    >>> variant = paper.with_move("001000", "stay")
+    >>> variant.name, variant.to_dict()["rules"]["000010"]
+    ('paper~001000:stay', 'stay')
+    >>> RuleTable.from_dict({"name": "mine", "rules": {"001000": "SE"}}).to_dict()["rules"]["001000"]
+    'SE'
+    """
 
     name: str
     moves: tuple[int, ...]
 
     def move(self, view: int) -> int:
         return self.moves[view]
+
+    @classmethod
+    def paper(cls) -> RuleTable:
+        """Algorithm 1 of the paper (*1-hop 1-axis gather*), derived view by view
+        (:func:`paper_move`)."""
+        return paper_table()
+
+    @classmethod
+    def from_json(cls, path: str | Path) -> RuleTable:
+        """Load a rule-table file (SPEC §3).
+
+        Raises
+        ------
+        TableError
+            The file cannot be read or is not a valid table; the one-line message names
+            the file and the entry, as ``verify`` prints it.
+        """
+        return load_table(path)
+
+    @classmethod
+    def from_dict(cls, doc: dict, source: str = "table") -> RuleTable:
+        """A table from its SPEC §3 document (``{"name": ..., "rules": {view: move},
+        "default": "stay"}``); ``source`` names it in error messages and is the name
+        when ``doc`` has none.
+
+        Raises
+        ------
+        TableError
+            ``doc`` is not a valid table.
+        """
+        return table_of(doc, source)
+
+    @classmethod
+    def resolve(cls, spec) -> RuleTable:
+        """The table ``spec`` names: a :class:`RuleTable` as it is, a dict
+        (:meth:`from_dict`), ``"paper"`` (:meth:`paper`) or a path (:meth:`from_json`)."""
+        if isinstance(spec, RuleTable):
+            return spec
+        if isinstance(spec, dict):
+            return table_of(spec, "table")
+        return resolve_table(str(spec))
+
+    def to_dict(self) -> dict:
+        """The SPEC §3 document, all 64 views listed (what ``verify table --json`` prints)."""
+        return table_document(self)
+
+    def with_move(self, view: int | str, move: int | str, *, mirror: bool = True,
+                  name: str | None = None) -> RuleTable:
+        """A variant: ``view`` (a key such as ``"001000"`` or its mask) makes ``move``
+        (a name such as ``"SE"`` or ``"stay"``, or its index).
+
+        With ``mirror`` (the default) the mirror image of ``view`` makes the mirrored
+        move too, so a mirror-invariant table stays mirror-invariant (as the mutants of
+        :mod:`verifier.mutants` are built). The variant is named
+        ``<name>~<view>:<move>`` unless ``name`` is given.
+
+        Raises
+        ------
+        TableError
+            An unknown view or move, or, with ``mirror``, a view that is its own mirror
+            image given a move that is not (only N, S and stay are).
+        """
+        source = f"{self.name}.with_move"
+        if isinstance(view, str):
+            try:
+                view = parse_view_key(view)
+            except ValueError as exc:
+                raise TableError(f"{source}: {exc}") from None
+        if not isinstance(view, int) or view not in VIEWS:
+            raise TableError(f"{source}: {view!r} is not a view (a key such as '001000' or 0..63)")
+        if not isinstance(move, int) or move not in range(len(MOVE_NAMES)):
+            move = _parse_move(move, f"view {view_key(view)}", source, TableError)
+        moves = list(self.moves)
+        moves[view] = move
+        if mirror:
+            image, mirrored = frame_view("mirror", view), frame_move("mirror", move)
+            if image == view and mirrored != move:
+                raise TableError(f"{source}: view {view_key(view)} is its own mirror image: only N, S or "
+                                 f"stay keep the table mirror-invariant (mirror=False sets it alone)")
+            moves[image] = mirrored
+        return RuleTable(name or f"{self.name}~{view_key(view)}:{MOVE_NAMES[move]}", tuple(moves))
+
+    def text(self) -> str:
+        """The table as ``verify table`` prints it: every moving view drawn with its move."""
+        moving = [v for v in VIEWS if self.moves[v] != STAY]
+        levels = ", ".join(f"{level}: {'yes' if is_invariant(self, level) else 'no'}"
+                           for level in ("two-axis", "one-axis", "direction-only"))
+        counts = {name: sum(1 for v in VIEWS if MOVE_NAMES[self.moves[v]] == name) for name in MOVE_NAMES}
+        return "\n".join([f"rule table {self.name!r}: {len(moving)} of 64 views move; every other view stays.",
+                          f"frame-invariant under {levels}",
+                          f"views are local (up = agreed N); {LEGEND}", "",
+                          *side_by_side([view_picture(v, self.moves[v]) for v in moving]),
+                          "moves: " + ", ".join(f"{name} {k}" for name, k in counts.items() if k)])
+
+    def __repr__(self) -> str:
+        # Exact (every move, as digits indexing MOVE_NAMES): a run's checkpoint key is the
+        # repr of its settings, so two tables must never print alike.
+        moving = sum(m != STAY for m in self.moves)
+        return f"<RuleTable {self.name!r}: {moving} of 64 views move; moves {''.join(map(str, self.moves))}>"
+
+    def _repr_html_(self) -> str:
+        """The picture of :meth:`text`, for notebooks."""
+        return f"<pre>{escape(self.text())}</pre>"
 
 
 def _occupied(view: int, direction: int) -> bool:
@@ -127,63 +250,70 @@ def _reject_duplicates(pairs):
     return seen
 
 
-def _parse_move(value, where: str, source: str) -> int:
+def _parse_move(value, where: str, source: str, error: type[InputError] = InputError) -> int:
     if not isinstance(value, str) or value not in _MOVE_BY_NAME:
-        raise InputError(f"{source}: {where}: {value!r} is not a move "
-                         f"(one of {', '.join(MOVE_NAMES)})")
+        raise error(f"{source}: {where}: {value!r} is not a move "
+                    f"(one of {', '.join(MOVE_NAMES)})")
     return _MOVE_BY_NAME[value]
 
 
-def json_document(text: str, source: str):
-    """A JSON document with no repeated key; ``InputError`` naming ``source`` if not."""
+def json_document(text: str, source: str, error: type[InputError] = InputError):
+    """A JSON document with no repeated key; ``error`` (an :class:`InputError`) naming
+    ``source`` if not."""
     try:
         return json.loads(text, object_pairs_hook=_reject_duplicates)
     except InputError as exc:
-        raise InputError(f"{source}: {exc}") from None
+        raise error(f"{source}: {exc}") from None
     except (json.JSONDecodeError, RecursionError) as exc:
-        raise InputError(f"{source}: not valid JSON: {exc}") from None
+        raise error(f"{source}: not valid JSON: {exc}") from None
 
 
-def read_text(path: str | Path, what: str) -> str:
-    """The text of a file; ``InputError`` (one line) naming it and ``what`` it should hold."""
+def read_text(path: str | Path, what: str, error: type[InputError] = InputError) -> str:
+    """The text of a file; ``error`` (an :class:`InputError`, one line) naming it and
+    ``what`` it should hold."""
     try:
         return Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{path}: cannot read {what}: {exc.__class__.__name__}: "
-                         f"{getattr(exc, 'strerror', None) or exc}") from None
+        raise error(f"{path}: cannot read {what}: {exc.__class__.__name__}: "
+                    f"{getattr(exc, 'strerror', None) or exc}") from None
 
 
-def parse_table(text: str, source: str) -> RuleTable:
-    """Parse and validate a rule-table document; ``InputError`` names ``source`` and the entry."""
-    doc = json_document(text, source)
+def table_of(doc, source: str) -> RuleTable:
+    """Validate a rule-table document (parsed JSON); :class:`TableError` names ``source``
+    and the entry. ``name`` defaults to the stem of ``source``."""
     if not isinstance(doc, dict):
-        raise InputError(f"{source}: the top level must be an object with \"rules\"")
+        raise TableError(f"{source}: the top level must be an object with \"rules\"")
     unknown = sorted(set(doc) - {"name", "rules", "default"})
     if unknown:
-        raise InputError(f"{source}: unknown top-level key {unknown[0]!r} "
+        raise TableError(f"{source}: unknown top-level key {unknown[0]!r} "
                          "(allowed: name, rules, default)")
     name = doc.get("name", Path(source).stem)
     if not isinstance(name, str) or not name:
-        raise InputError(f"{source}: \"name\": {name!r} is not a non-empty string")
+        raise TableError(f"{source}: \"name\": {name!r} is not a non-empty string")
     if "rules" not in doc:
-        raise InputError(f"{source}: missing \"rules\"")
+        raise TableError(f"{source}: missing \"rules\"")
     rules = doc["rules"]
     if not isinstance(rules, dict):
-        raise InputError(f"{source}: \"rules\" must be an object mapping views to moves")
-    default = _parse_move(doc.get("default", "stay"), '"default"', source)
+        raise TableError(f"{source}: \"rules\" must be an object mapping views to moves")
+    default = _parse_move(doc.get("default", "stay"), '"default"', source, TableError)
     moves = [default] * 64
     for key, value in rules.items():
         try:
             view = parse_view_key(key)
         except ValueError as exc:
-            raise InputError(f"{source}: rules[{key!r}]: {exc}") from None
-        moves[view] = _parse_move(value, f"rules[{key!r}]", source)
+            raise TableError(f"{source}: rules[{key!r}]: {exc}") from None
+        moves[view] = _parse_move(value, f"rules[{key!r}]", source, TableError)
     return RuleTable(name, tuple(moves))
 
 
+def parse_table(text: str, source: str) -> RuleTable:
+    """Parse and validate a rule-table document; :class:`TableError` names ``source`` and the entry."""
+    return table_of(json_document(text, source, TableError), source)
+
+
 def load_table(path: str | Path) -> RuleTable:
-    """Load a rule-table JSON file (SPEC §3), raising ``InputError`` with a one-line reason."""
-    return parse_table(read_text(path, "rule table"), str(path))
+    """Load a rule-table JSON file (SPEC §3), raising :class:`TableError` with a one-line reason."""
+    return parse_table(read_text(path, "rule table", TableError), str(path))
 
 
 def resolve_table(spec: str) -> RuleTable:

@@ -224,14 +224,16 @@ def epoch_numbers(rounds, n: int) -> list[int]:
 
 
 def load_trace(path) -> dict:
-    from .errors import InputError
+    """A trace file's document; :class:`~verifier.errors.TraceError` (one line) if it cannot
+    be read or is not a trace."""
+    from .errors import TraceError
     try:
         with open(path, encoding="utf-8") as fh:
             doc = json.load(fh)
     except (OSError, ValueError) as exc:
-        raise InputError(f"{path}: cannot read trace: {exc}") from None
+        raise TraceError(f"{path}: cannot read trace: {exc}") from None
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        raise InputError(f"{path}: not a {FORMAT} trace")
+        raise TraceError(f"{path}: not a {FORMAT} trace")
     return doc
 
 
