@@ -1,14 +1,16 @@
 """The ``verify`` command line (SPEC §9 exit codes; stdout for results, stderr for progress).
 
-One module per subcommand group; each command parses its arguments, calls the
-library and prints. ``verify --max-robots N`` is :mod:`verifier.cli.check`.
+One module per subcommand group; each command parses its arguments, calls the public
+API (:mod:`verifier.api`; ``enumerate``, ``export-promela`` and ``graph``, which it does
+not offer, the library modules) and prints. ``verify --max-robots N`` is
+:mod:`verifier.cli.check`.
 """
 
 from __future__ import annotations
 
 import sys
 
-from ..errors import ExitCode, InputError
+from ..errors import ExitCode, InputError, SearchIncomplete
 from .check import _check_parser, cmd_check
 from .common import EXIT_CODES_HELP, _trace_parser
 from .graph import _graph_parser, cmd_graph
@@ -80,6 +82,9 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return ExitCode.USAGE
+    except SearchIncomplete as exc:
+        print(f"incomplete: {exc}", file=sys.stderr)
+        return ExitCode.INCOMPLETE
     except KeyboardInterrupt:
         print("incomplete: interrupted", file=sys.stderr)
         return ExitCode.INCOMPLETE

@@ -3,18 +3,15 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import os
 import sys
 
 from tqdm import tqdm
 
-from ..check import BATCH_SIZE, run
-from ..engine import MAX_ROBOTS as ENGINE_MAX_ROBOTS
-from ..errors import ExitCode, InputError
-from ..report import terminal_text, write_reports
-from ..rules import resolve_table
+from .. import check
+from ..check import BATCH_SIZE
+from ..errors import ExitCode
 from .common import (
     EXIT_CODES_HELP,
     _memory,
@@ -35,49 +32,21 @@ def _batches_progress(max_robots: int):
     return bar, update
 
 
-@contextlib.contextmanager
-def _cluster(address: str | None, jobs: int):
-    """A dask.distributed client: ``local`` starts a LocalCluster of ``jobs`` workers."""
-    if address is None:
-        yield None
-        return
-    try:
-        from distributed import Client, LocalCluster
-    except ImportError:
-        raise InputError("verify: --cluster needs dask.distributed: pip install -e '.[cluster]'") from None
-    if address == "local":
-        with LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                          dashboard_address=None) as local, Client(local) as client:
-            yield client
-        return
-    try:
-        client = Client(address, timeout=10)
-    except OSError as exc:
-        raise InputError(f"verify: --cluster {address}: cannot connect: {exc}") from None
-    with client:
-        yield client
-
-
 def cmd_check(args) -> int:
-    table = resolve_table(args.algorithm)
-    if args.engine == "compiled" and args.scheduler != "async" and args.max_robots > ENGINE_MAX_ROBOTS:
-        raise InputError(f"verify: the compiled engine handles n <= {ENGINE_MAX_ROBOTS}; "
-                         f"use --engine python for --max-robots {args.max_robots}")
     bar, update = _batches_progress(args.max_robots)
-    with bar, _cluster(args.cluster, args.jobs) as cluster:
-        result = run(table, max_robots=args.max_robots, scheduler=args.scheduler, agreement=args.agreement,
-                     multiplicity=args.multiplicity, properties=args.properties,
-                     symmetry=not args.no_symmetry, max_states=args.max_states,
-                     max_memory=args.max_memory, jobs=args.jobs, batch_size=args.batch_size,
-                     engine=args.engine,
-                     checkpoint=args.checkpoint, cluster=cluster, progress=update)
-    doc = write_reports(result, args.report_dir)
+    with bar:
+        result = check(args.algorithm, max_robots=args.max_robots, scheduler=args.scheduler,
+                       agreement=args.agreement, multiplicity=args.multiplicity, properties=args.properties,
+                       symmetry=not args.no_symmetry, max_states=args.max_states, max_memory=args.max_memory,
+                       jobs=args.jobs, batch_size=args.batch_size, engine=args.engine,
+                       checkpoint=args.checkpoint, cluster=args.cluster, progress=update)
+    doc = result.write_reports(args.report_dir)
     if args.json:
         print(json.dumps(doc, indent=2))
     elif args.quiet:
-        print(terminal_text(result, doc, args.report_dir).splitlines()[-1])
+        print(result.summary_line)
     else:
-        print(terminal_text(result, doc, args.report_dir))
+        print(result.text(args.report_dir))
     if result.cluster_stats:
         from ..cluster import balance_text
         sys.stdout.flush()

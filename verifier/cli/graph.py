@@ -5,11 +5,11 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from .. import RuleTable
 from ..batches import MODELS
 from ..errors import ExitCode, InputError
 from ..grid import AGREEMENT_FRAMES, is_connected
 from ..promela import parse_configuration
-from ..rules import resolve_table
 from ..state_graph import DEFAULT_MAX_STATES, FORMATS, render, state_graph
 from .common import _Parser, _positive
 
@@ -37,7 +37,7 @@ def _format(args) -> str:
 
 
 def cmd_graph(args) -> int:
-    table = resolve_table(args.algorithm)
+    table = RuleTable.resolve(args.algorithm)
     robots = _robots(args.config)
     sg = state_graph(table, robots, scheduler=args.scheduler, agreement=args.agreement,
                      max_states=args.max_states)

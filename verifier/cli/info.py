@@ -5,11 +5,10 @@ from __future__ import annotations
 import json
 import time
 
+from .. import RuleTable
 from ..enumerate import count_with_multiplicity, fixed_configurations
 from ..errors import ExitCode
-from ..grid import MOVE_NAMES, STAY, mirror_packed
-from ..picture import LEGEND, side_by_side, view_picture
-from ..rules import is_invariant, resolve_table, table_document
+from ..grid import mirror_packed
 from .common import _Parser, _progress, _robot_count
 
 
@@ -57,23 +56,8 @@ def _enumerate_parser() -> _Parser:
 
 
 def cmd_table(args) -> int:
-    table = resolve_table(args.algorithm)
-    if args.json:
-        print(json.dumps(table_document(table), indent=2))
-        return ExitCode.HOLDS
-    moving = [v for v in range(64) if table.moves[v] != STAY]
-    levels = ", ".join(f"{level}: {'yes' if is_invariant(table, level) else 'no'}"
-                       for level in ("two-axis", "one-axis", "direction-only"))
-    print(f"rule table {table.name!r}: {len(moving)} of 64 views move; "
-          f"every other view stays.")
-    print(f"frame-invariant under {levels}")
-    print(f"views are local (up = agreed N); {LEGEND}")
-    print()
-    for line in side_by_side([view_picture(v, table.moves[v]) for v in moving]):
-        print(line)
-    counts = {name: sum(1 for v in range(64) if MOVE_NAMES[table.moves[v]] == name)
-              for name in MOVE_NAMES}
-    print("moves: " + ", ".join(f"{name} {k}" for name, k in counts.items() if k))
+    table = RuleTable.resolve(args.algorithm)
+    print(json.dumps(table.to_dict(), indent=2) if args.json else table.text())
     return ExitCode.HOLDS
 
 

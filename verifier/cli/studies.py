@@ -8,23 +8,20 @@ from pathlib import Path
 
 from tqdm import tqdm
 
+from .. import RuleTable, impossibility, mutants
 from ..errors import ExitCode, InputError
-from ..grid import AGREEMENT_FRAMES, MOVE_NAMES, is_connected, parse_view_key
-from ..impossibility import impossibility
-from ..mutants import mutants_document, mutants_text
-from ..picture import LEGEND, side_by_side, view_picture
+from ..grid import AGREEMENT_FRAMES, is_connected
 from ..promela import parse_configuration, promela_model
-from ..rules import is_invariant, resolve_table
+from ..rules import is_invariant
 from .common import _model_options, _Parser
 
 
 def cmd_mutants(args) -> int:
-    base = resolve_table(args.algorithm)
-    doc = mutants_document(
-        base, max_robots=args.max_robots, properties=args.properties, scheduler=args.scheduler,
+    found = mutants(
+        args.algorithm, max_robots=args.max_robots, properties=args.properties, scheduler=args.scheduler,
         agreement=args.agreement, multiplicity=args.multiplicity, engine=args.engine,
-        progress=lambda mutants: tqdm(mutants, desc="mutants", disable=None, file=sys.stderr, leave=False))
-    print(json.dumps(doc, indent=2) if args.json else mutants_text(doc))
+        progress=lambda items: tqdm(items, desc="mutants", disable=None, file=sys.stderr, leave=False))
+    print(json.dumps(found.to_json(), indent=2) if args.json else found.text())
     return ExitCode.HOLDS
 
 
@@ -37,29 +34,9 @@ def _mutants_parser() -> _Parser:
 
 
 def cmd_impossibility(args) -> int:
-    doc = impossibility()
-    if args.json:
-        print(json.dumps(doc, indent=2))
-    else:
-        print(f"Two adjacent robots, FSYNC, every frame pair and start: "
-              f"{doc['total_tables']} tables over the six one-neighbour views (the empty view stays).")
-        for level in ("direction-only", "one-axis", "two-axis"):
-            print(f"  {level:<15} {doc['working'][level]:>7} tables gather in every case")
-        print()
-        shown = [e for e in doc["examples"] if e["agreement"] == "one-axis" and e["works"]]
-        print(f"{len(shown)} working one-axis tables ({LEGEND}):")
-        for e in shown:
-            blocks = [view_picture(parse_view_key(k), MOVE_NAMES.index(m)) for k, m in e["table"].items()]
-            print()
-            for line in side_by_side(blocks, per_row=6):
-                print(line)
-        failing = next(e for e in doc["examples"] if e["agreement"] == "direction-only")
-        print(f"A direction-only failure: table {failing['table']}, frames {failing['frames']}, "
-              f"B at {failing['start']} of A: {failing['failure']}.")
-        verdict = "confirmed" if doc["theorem_1_confirmed"] else "REFUTED"
-        print(f"Result: Theorem 1 {verdict}: {doc['working']['direction-only']} tables gather without "
-              f"agreement on an axis's orientation.")
-    return ExitCode.HOLDS if doc["theorem_1_confirmed"] else ExitCode.VIOLATED
+    found = impossibility()
+    print(json.dumps(found.to_json(), indent=2) if args.json else found.text())
+    return ExitCode.HOLDS if found.confirmed else ExitCode.VIOLATED
 
 
 def _impossibility_parser() -> _Parser:
@@ -70,7 +47,7 @@ def _impossibility_parser() -> _Parser:
 
 
 def cmd_export_promela(args) -> int:
-    table = resolve_table(args.algorithm)
+    table = RuleTable.resolve(args.algorithm)
     if not is_invariant(table, args.agreement):
         raise InputError(f"verify export-promela: table {table.name!r} is not frame-invariant under "
                          f"{args.agreement}; only such tables are exported")

@@ -4,18 +4,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..draw import animated_svg, trace_svg
+from .. import ReplayError, Trace
 from ..errors import ExitCode, InputError
-from ..html_report import trace_html
-from ..replay import ReplayError, replay
-from ..trace import load_trace, trace_text
 from .common import _Parser, _trace_parser
 
 
 def cmd_replay(args) -> int:
-    doc = load_trace(args.trace)
+    trace = Trace.load(args.trace)
     try:
-        print(replay(doc))
+        print(trace.replay())
     except ReplayError as exc:
         print(f"replay failed: {args.trace}: {exc}")
         return ExitCode.VIOLATED
@@ -23,19 +20,19 @@ def cmd_replay(args) -> int:
 
 
 def cmd_show(args) -> int:
-    doc = load_trace(args.trace)
+    trace = Trace.load(args.trace)
     written = []
-    for path, render in ((args.svg, animated_svg if args.animated else trace_svg), (args.html, trace_html)):
+    for path, render in ((args.svg, lambda: trace.svg(animated=args.animated)), (args.html, trace.html)):
         if path:
             try:
-                Path(path).write_text(render(doc), encoding="utf-8")
+                Path(path).write_text(render(), encoding="utf-8")
             except OSError as exc:
                 raise InputError(f"{path}: cannot write: {exc.strerror or exc}") from None
             written.append(path)
     if written:
         print("wrote " + ", ".join(written))
     else:
-        print(trace_text(doc), end="")
+        print(trace.text(), end="")
     return ExitCode.HOLDS
 
 
