@@ -93,7 +93,7 @@ def test_paper_table_under_fsync(agreement, n):
 
 def fast_async(table, max_robots, **kwargs):
     result = run(table, max_robots=max_robots, scheduler="async", **kwargs)
-    assert set(result.not_applicable) == {"L2", "P4"}
+    assert set(result.not_applicable) == {"L2"}
     return {p: (result.violations[p].n if p in result.violations else None) for p in ASYNC_PROPERTIES}
 
 

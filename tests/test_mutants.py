@@ -137,10 +137,10 @@ def test_every_option_reaches_run(monkeypatch):
 
 def test_not_applicable_properties_are_null_and_listed():
     doc = mutants_document(PAPER, max_robots=2, scheduler="async", properties=("P1", "P3", "P4", "L2"))
-    assert doc["not_applicable"] == ["P4", "L2"]
-    assert all(m["first_violation"]["P4"] is None and m["first_violation"]["L2"] is None for m in doc["mutants"])
+    assert doc["not_applicable"] == ["L2"]
+    assert all(m["first_violation"]["L2"] is None for m in doc["mutants"])
     assert any(m["first_violation"]["P3"] is not None for m in doc["mutants"])
-    assert "not applicable under async: P4, L2" in mutants_text(doc)
+    assert "not applicable under async: L2" in mutants_text(doc)
 
 
 def test_an_incomplete_run_is_reported_as_incomplete(monkeypatch):

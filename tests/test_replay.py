@@ -86,6 +86,17 @@ def test_async_traces_replay_and_tampering_is_caught():
         replay(stale)
 
 
+def test_async_worst_case_witness_replays_and_a_larger_claim_is_caught():
+    result = run(PAPER, max_robots=4, scheduler="async", properties=("P1", "P3", "P4"))
+    doc = result.witness
+    assert doc["scheduler"] == "async" and doc["epochs"] == 3 and doc["steps"][-1]["epoch"] == 3
+    assert "gathers in epoch 3 as claimed" in replay(doc)
+    doc = copy.deepcopy(doc)
+    doc["epochs"] = 4
+    with pytest.raises(ReplayError, match="does not show"):
+        replay(doc)
+
+
 def test_async_livelock_is_a_fair_lasso():
     result = run(mutant("100000", S), max_robots=2, scheduler="async")
     v = result.violations["P3"]

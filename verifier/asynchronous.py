@@ -13,9 +13,10 @@ pending, count)`` with ``pending`` a direction or :data:`IDLE`, so
 moves are directions, which a mirror would change too, so this model stores
 states up to translation only.
 
-Properties that speak of rounds or epochs (L2: ``H_t`` drops every epoch; P4)
-do not apply; L3, L6 are judged at the moment a robot moves, from the
-configuration it moves in, and P1e, L4, L5 on every Move.
+L2 speaks of rounds (``H_t`` drops every epoch) and does not apply; L3, L6
+are judged at the moment a robot moves, from the configuration it moves in,
+and P1e, L4, L5 on every Move. P4's epochs under ASYNC are
+:mod:`verifier.async_epochs`'s.
 """
 
 from __future__ import annotations
@@ -78,8 +79,7 @@ class AsyncModel(SsyncModel):
     """ASYNC events of one rule table under one agreement level (see the module docstring)."""
 
     scheduler = "async"
-    not_applicable = {"L2": "ASYNC has no rounds: H_t need not drop every epoch",
-                      "P4": "epochs are measured under SSYNC and FSYNC"}
+    not_applicable = {"L2": "ASYNC has no rounds: H_t need not drop every epoch"}
 
     def __init__(self, table: RuleTable, agreement: str = "one-axis", symmetry: bool = True):
         super().__init__(table, agreement, symmetry)

@@ -104,7 +104,8 @@ def index_html(doc: dict, violations: dict, witness: dict | None, directory: Pat
     epochs = doc.get("epochs")
     if epochs:
         parts.append("<h2>Worst-case epochs</h2><p>Exact maximum over all schedules of the epoch in which "
-                     "the robots gather (under FSYNC an epoch is a round).</p>")
+                     "the robots gather (under FSYNC an epoch is a round; under ASYNC the shortest run of "
+                     "events in which every robot completes a Look–Move cycle).</p>")
         rows = []
         for r in doc["per_n"]:
             if r["worst_epochs"] is None:

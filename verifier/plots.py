@@ -40,7 +40,7 @@ def epoch_plots(result, directory: Path) -> list[str]:
         ax.plot(*zip(*fsync), "x", label="FSYNC worst rounds")
     ax.set_xlabel("robots n")
     ax.set_ylabel("epochs")
-    ax.set_title(f"{result.table.name}: worst-case epochs under SSYNC")
+    ax.set_title(f"{result.table.name}: worst-case epochs under {result.scheduler.upper()}")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     names += _save(fig, directory, "epochs")

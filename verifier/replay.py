@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 from collections import Counter
 
+from .async_epochs import attains_async_epochs
 from .configuration import FRAME_INDEX, FRAME_NAMES
 from .grid import MOVE_NAMES, OFFSETS, S, STAY, frame_move
 from .rules import is_extreme, parse_table
@@ -230,6 +231,9 @@ def _replay_async(doc, table, swarm: AsyncSwarm) -> str:
     history, events = _events(table, swarm, doc["steps"])
     if not _check_async_violation(doc, table, history, events):
         raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
+    if doc["kind"] == "worst-case":
+        return (f"replayed: {len(doc['steps'])} events, n = {len(swarm.positions)}; the schedule gathers "
+                f"in epoch {doc['epochs']} as claimed")
     return (f"replayed: {len(doc['steps'])} events, n = {len(swarm.positions)}; "
             f"{doc['property']} ({doc['kind']}) is violated as claimed")
 
@@ -266,6 +270,8 @@ def _check_async_violation(doc, table, history, events) -> bool:
         return not _connected(final.positions)
     if prop == "P2":
         return _outside_polygon(history[0].positions, final.positions)
+    if prop == "P4":
+        return attains_async_epochs(doc, history, events)
     if prop == "P3" and kind == "deadlock":
         return (not final.gathered() and all(p is None for p in final.pending)
                 and all(final.move(table, r) == STAY for r in range(n)))

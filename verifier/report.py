@@ -139,7 +139,7 @@ def markdown(result: RunResult, doc: dict) -> str:
     lines += ["| " + " | ".join(row) + " |" for row in _property_table_rows(doc)]
     epochs = _epochs_rows(result)
     if epochs:
-        lines += ["", "Worst-case epochs over all SSYNC schedules, exact (SPEC §6):", "",
+        lines += ["", f"Worst-case epochs over all {result.scheduler.upper()} schedules, exact (SPEC §6):", "",
                   "| n | worst-case epochs | attained by | 5/2·(n+1) | 2n | n/2 | FSYNC worst rounds |",
                   "|---|---|---|---|---|---|---|"]
         lines += ["| " + " | ".join(map(str, row)) + " |" for row in epochs]

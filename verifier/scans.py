@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import dataclass
 
+from .async_epochs import witness_events, worst_async_epochs
 from .epochs import Unbounded, bounds, fsync_rounds, witness_rounds, worst_epochs
 from .explore import Limits, path_to
 from .gathering_point import gathering_pair, reachable_points, scattered
@@ -193,15 +194,18 @@ def batch_epochs(finder: Finder, model, initial, n: int, limits: Limits) -> dict
         start = swarm_of_state(arg)
         rounds = [list(range(n))] * worst
     else:
+        # Under ASYNC an epoch counts completed Look-Move cycles, and the witness is events.
+        worst_of, witness_of = ((worst_async_epochs, witness_events) if model.scheduler == "async"
+                                else (worst_epochs, witness_rounds))
         try:
-            graph, values, component_of, starts = worst_epochs(model, initial, limits)
+            graph, values, component_of, starts = worst_of(model, initial, limits)
         except Unbounded as exc:
             return {"unavailable": f"at n = {n}: {exc}"}
         per_state = [values[graph.index[starts[s]]] for s in initial]
         epoch_states = len(graph.states)
         worst = max(per_state)
         arg = initial[per_state.index(worst)]
-        start, rounds, _ = witness_rounds(model, graph, values, component_of, graph.index[starts[arg]])
+        start, rounds, _ = witness_of(model, graph, values, component_of, graph.index[starts[arg]])
     return epochs_record(model, n, worst, arg, start, rounds, per_state, fsync, epoch_states)
 
 

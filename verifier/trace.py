@@ -171,13 +171,14 @@ def build_trace(*, prop, kind: str, description: str, table: RuleTable, schedule
 def _steps(table: RuleTable, scheduler: str, start: Swarm, rounds, with_epochs: bool):
     """The trace steps of ``rounds`` from ``start``, and the robots after the last one."""
     swarm = start.copy()
-    steps = []
+    steps, events = [], []
     epoch_of = epoch_numbers(rounds, len(start.positions)) if scheduler != "async" else []
     for k, activated in enumerate(rounds, 1):
         if scheduler == "async":
             kind_of_event, r = activated
             vertex, frame = list(swarm.positions[r]), FRAME_NAMES[swarm.frames[r]]
             move = swarm.event(table, kind_of_event, r)
+            events.append((kind_of_event, r, move))
             steps.append({"step": k, "event": kind_of_event, "robot": r, "vertex": vertex, "frame": frame,
                           "move": MOVE_NAMES[move], "configuration": swarm.groups()})
             continue
@@ -198,6 +199,10 @@ def _steps(table: RuleTable, scheduler: str, start: Swarm, rounds, with_epochs: 
         })
         if with_epochs:
             steps[-1]["epoch"] = epoch_of[k - 1]
+    if with_epochs and scheduler == "async":
+        from .async_epochs import event_epochs  # imported here: that module builds on this one
+        for step, epoch in zip(steps, event_epochs(events, len(start.positions))):
+            step["epoch"] = epoch
     return steps, swarm
 
 
@@ -274,17 +279,17 @@ def _schedule_text(doc: dict) -> str:
                  for r in doc["initial"])]
     lines += ["  " + line for line in grid_lines({**window, **_marks(initial)}, margin=1)]
     for step in doc["steps"]:
+        epoch = f" [epoch {step['epoch']}]" if "epoch" in step else ""
         if "event" in step:
             verb = (f"looks and records {step['move']}" if step["move"] != "stay" else "looks and stays idle") \
                 if step["event"] == "look" else f"moves {step['move']} (recorded earlier)"
             frame = "" if step["frame"] == "identity" else f" [{step['frame']}]"
             pending = ", ".join(f"{g['count']} at ({g['vertex'][0]},{g['vertex'][1]}) {g['pending']}"
                                 for g in step["configuration"] if g["pending"])
-            lines += ["", f"Step {step['step']}: robot {step['robot']} at ({step['vertex'][0]},{step['vertex'][1]})"
+            lines += ["", f"Step {step['step']}{epoch}: robot {step['robot']} at ({step['vertex'][0]},{step['vertex'][1]})"
                       f"{frame} {verb}; recorded moves: {pending or 'none'}"]
             lines += ["  " + line for line in grid_lines({**window, **_marks(step["configuration"])}, margin=1)]
             continue
-        epoch = f" [epoch {step['epoch']}]" if "epoch" in step else ""
         acts = "; ".join(
             f"{e['count']} at ({e['vertex'][0]},{e['vertex'][1]})"
             f"{'' if e['frame'] == 'identity' else ' [' + e['frame'] + ']'} -> {e['move']}"
