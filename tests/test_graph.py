@@ -13,6 +13,7 @@ from verifier.cli import main
 from verifier.enumerate import fixed_configurations
 from verifier.epochs import fsync_rounds, worst_epochs
 from verifier.grid import MOVE_NAMES, unpack
+from verifier.mutants import single_view_mutants
 from verifier.promela import parse_configuration
 from verifier.rules import RuleTable, load_table, paper_table
 from verifier.state_graph import state_graph
@@ -24,7 +25,7 @@ SE_STAYS = load_table(EXAMPLES / "se-stays.json")
 FOUR = "0,0;0,2;1,1;1,3"
 #: Three robots that s-to-ne disconnects (P1 at n = 3, as ``verify`` finds).
 BROKEN = "0,0;-1,1;0,2"
-CHECKED = ("P1", "P1e", "P2", "P3", "L2", "L3", "L4", "L5", "L6")
+CHECKED = ("P1", "P1e", "P2", "P3", "P5", "L2", "L3", "L4", "L5", "L6")
 
 
 def graph_of(config, table=PAPER, **options):
@@ -166,9 +167,23 @@ def test_explicit_frames_give_every_frame_assignment_of_the_start():
     assert all("[" in sg.digraph.nodes[f"s{i}"]["configuration"] for i in sg.explored.initial)
 
 
+def test_a_start_that_gathers_on_two_vertices_is_marked():
+    # Algorithm 1 with "N and NE occupied" moving NE: it gathers, but where depends on the schedule.
+    moves = list(PAPER.moves)
+    for key, move in (("110000", "NE"), ("100001", "NW")):
+        moves[int(key[::-1], 2)] = MOVE_NAMES.index(move)
+    g = graph_of("0,0;-1,1;0,2", RuleTable("split", tuple(moves))).digraph
+    assert "P5 two gathering points" in g.nodes["s0"]["violations"]
+    marked = [n for n, d in g.nodes(data=True) if "P5 a gathering point" in d["violations"]]
+    assert marked and all(g.nodes[n]["gathered"] for n in marked)
+    assert "P5" not in " ".join(d["violations"] for _, d in graph_of("0,0;-1,1;0,2").digraph.nodes(data=True))
+
+
 def test_annotations_agree_with_the_checker():
     # The union over every start of n robots is what `verify` finds at n.
-    for table, scheduler, max_robots in ((S_TO_NE, "ssync", 4), (SE_STAYS, "ssync", 3), (S_TO_NE, "async", 3)):
+    split = [m.table for m in single_view_mutants(PAPER) if m.label == "110000/100001: stay -> NE"][0]
+    for table, scheduler, max_robots in ((S_TO_NE, "ssync", 4), (SE_STAYS, "ssync", 3), (S_TO_NE, "async", 3),
+                                         (split, "ssync", 3)):
         result = run(table, max_robots=max_robots, scheduler=scheduler, properties=CHECKED, engine="python")
         first: dict[str, int] = {}
         for n in range(1, max_robots + 1):

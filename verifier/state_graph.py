@@ -18,7 +18,10 @@ Each state and edge is annotated with what the checker would say about it
 - P2 is a property of paths (states forget where the swarm is), so the last
   edge of a shortest escape from each initial state is marked;
 - the states of every strongly connected component that holds a fair cycle
-  (:mod:`verifier.livelock`) are marked P3 livelock.
+  (:mod:`verifier.livelock`) are marked P3 livelock;
+- P5: a start whose schedules gather on two or more vertices is marked, with the
+  two gathered states of a pair of schedules that shows it
+  (:mod:`verifier.gathering_point`).
 
 The *worst-case schedule* highlighted is exact or absent. Under SSYNC it is
 the witness of :func:`verifier.epochs.witness_rounds` (a schedule attaining
@@ -26,8 +29,9 @@ the maximum gathering time in epochs, SPEC §6) walked onto this graph; its
 rounds that move nobody (they only end an epoch) are not edges and are not
 drawn. Under FSYNC it is the one run of the initial state (of the frame
 assignment) that gathers last, an epoch being a round. It is absent under
-ASYNC (epochs are measured under SSYNC and FSYNC) and whenever P1 or P3 fails
-(some schedule never gathers). A worst case above 5/2 (n+1) is said to break P4.
+ASYNC (``verify --scheduler async`` reports the exact epochs and a witness of
+events, :mod:`verifier.async_epochs`) and whenever P1 or P3 fails (some
+schedule never gathers). A worst case above 5/2 (n+1) is said to break P4.
 
 Everything is also a :class:`networkx.MultiDiGraph` (``StateGraph.digraph``),
 written as GraphML by networkx and as DOT here. Nodes ``s0, s1, ...`` (BFS
@@ -58,6 +62,7 @@ from .epochs import Unbounded, bounds, witness_rounds, worst_epochs
 from .errors import InputError
 from .explore import Graph, Limits, SearchLimit, explore, path_to
 from .grid import MOVE_NAMES, OFFSETS, STAY
+from .gathering_point import gathering_pair, reachable_points, scattered
 from .livelock import livelock_components
 from .polygon import escape_path
 
@@ -222,6 +227,20 @@ def livelock_states(model, graph: Graph) -> list[int]:
     return sorted(out)
 
 
+def gathering_split(model, graph: Graph) -> dict[int, list[str]]:
+    """P5 (Gupta & Kulkarni): for each initial state whose schedules gather on two or more
+    vertices, the start and the two gathered states of the pair of schedules that
+    :func:`verifier.gathering_point.gathering_pair` finds."""
+    points = reachable_points(graph, model.gathered)
+    out: dict[int, list[str]] = {}
+    for start in scattered(graph, points):
+        first, second, _, _ = gathering_pair(graph, start, model.gathered)
+        out.setdefault(start, []).append("P5 two gathering points")
+        for end in {first[-1][0], second[-1][0]}:
+            out.setdefault(end, []).append("P5 a gathering point")
+    return out
+
+
 def _walk_rounds(model, graph: Graph, start, rounds) -> tuple[list[int], list[tuple[int, int]]]:
     """The states and edges of ``graph`` that labelled SSYNC ``rounds`` pass from ``start``."""
     swarm = start.copy()
@@ -288,7 +307,8 @@ def worst_case(model, graph: Graph, never_gathers: list[str], n: int) -> WorstCa
     whether it breaks P4's bound 5/2 (n+1); ``never_gathers`` lists the P1 and P3
     violations found, which leave the worst case undefined."""
     if model.scheduler == "async":
-        return WorstCase("no worst case highlighted: epochs are measured under SSYNC and FSYNC")
+        return WorstCase("no worst case highlighted under ASYNC: verify --scheduler async gives the exact "
+                         "worst-case epochs and a witness")
     if never_gathers:
         return WorstCase(f"no worst case: some schedules never gather ({', '.join(never_gathers)})")
     worst = _fsync_worst(model, graph) if model.scheduler == "fsync" else _ssync_worst(model, graph)
@@ -306,6 +326,8 @@ def _annotations(model, graph: Graph):
         states.setdefault(i, []).append("P3 livelock")
     for e in escape_edges(graph):
         edges.setdefault(e, []).append("P2 escape")
+    for i, marks in gathering_split(model, graph).items():
+        states.setdefault(i, []).extend(marks)
     return states, edges
 
 
