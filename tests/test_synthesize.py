@@ -46,6 +46,8 @@ def _expand(family, synthesis):
     (SMALL, True, CheckSettings(max_robots=4, scheduler="fsync")),
     (UNTIED, False, CheckSettings(max_robots=4, agreement="two-axis")),
     (UNTIED, False, CheckSettings(max_robots=4, multiplicity=True)),
+    (SMALL, True, CheckSettings(max_robots=3, scheduler="async")),
+    (SMALL, True, CheckSettings(max_robots=4, engine="python")),
 ])
 def test_synthesis_finds_exactly_the_tables_brute_force_finds(free, mirror, settings):
     family = _family(free, mirror)

@@ -22,8 +22,10 @@ replay succeed, step for step, so it has the same violation at the same n <= K
 and does not work. The clause removes exactly the tables that agree on the views
 read, and views outside the family's free ones cannot differ, so they are left
 out; an empty clause means every table of the family fails. A working table's
-blocking clause removes only itself. So when the solver has no candidate left,
-the tables found are all the working ones. A lasso closes up to translation (not
+clause removes the tables with its moves on every view of a robot in a state its
+search reaches (:func:`reachable_views`): they explore the same graphs, so they
+work too, and each is one *class* of the result. So when the solver has no
+candidate left, the classes found hold all the working tables. A lasso closes up to translation (not
 mirror), so repeating its cycle reads the same views.
 
 :func:`brute_force` checks every table of a (small) family with the same checker;
@@ -40,13 +42,14 @@ import numpy as np
 
 from .batches import MODELS
 from .check import run
-from .configuration import FRAME_NAMES
+from .configuration import FRAME_NAMES, vertices
 from .engine.check import initial_keys
 from .engine.model import tables_of
 from .engine.search import search
 from .engine.views import seen_views
+from .explore import explore
 from .families import Family
-from .grid import AGREEMENT_FRAMES, STAY, frame_move, frame_view, view_key
+from .grid import AGREEMENT_FRAMES, STAY, frame_move, frame_view, view_at, view_key
 from .replay import replay
 from .rules import table_document
 
@@ -123,18 +126,30 @@ def views_read(trace: dict, table) -> set[int]:
     return recorder.read
 
 
-def reachable_views(table, settings: CheckSettings) -> set[int] | None:
+def reachable_views(table, settings: CheckSettings) -> set[int]:
     """The local views a robot has in some connected state reachable from a swarm of
     n <= K under ``table``, closed under the frames the explorer reduced away (the
     mirror image when it reduced by mirror, every frame of the agreement when frames
-    were irrelevant); None where the compiled engine does not run (ASYNC).
+    were irrelevant).
 
     Any table with the same moves on these views has the same reachable graphs, so
-    the same verdict: a working table stands for every such table.
+    the same verdict: a working table stands for every such table. The explorers
+    look the table up only at the views of robots in connected (expanded) states,
+    under ASYNC at a Look, so every group's view there is a superset of what they read.
     """
-    if settings.scheduler == "async" or settings.engine != "compiled":
-        return None
     model = MODELS[settings.scheduler](table, settings.agreement, True)
+    if settings.scheduler == "async" or settings.engine != "compiled":
+        seen = _explored_views(model, settings)
+    else:
+        seen = _compiled_views(model, settings)
+    views = {frame_view(FRAME_NAMES[f], int(v)) for f, v in zip(*np.nonzero(seen))}
+    frames = set(AGREEMENT_FRAMES[settings.agreement]) if not model.frames_explicit else set()
+    if model.mirror:
+        frames.add("mirror")
+    return {frame_view(f, v) for v in views for f in frames | {"identity"}}
+
+
+def _compiled_views(model, settings: CheckSettings) -> np.ndarray:
     tables = tables_of(model)
     seen = np.zeros((len(FRAME_NAMES), 64), dtype=np.uint8)
     for n in range(1, settings.max_robots + 1):
@@ -143,11 +158,22 @@ def reachable_views(table, settings: CheckSettings) -> set[int] | None:
                        mirror=tables.mirror, gmove=tables.gmove, l3bad=tables.l3bad, l6=tables.l6,
                        jobs=settings.jobs)
         seen |= seen_views(graph, len(FRAME_NAMES))
-    views = {frame_view(FRAME_NAMES[f], int(v)) for f, v in zip(*np.nonzero(seen))}
-    frames = set(AGREEMENT_FRAMES[settings.agreement]) if not model.frames_explicit else set()
-    if model.mirror:
-        frames.add("mirror")
-    return {frame_view(f, v) for v in views for f in frames | {"identity"}}
+    return seen
+
+
+def _explored_views(model, settings: CheckSettings) -> np.ndarray:
+    """``seen[f, v]`` over the python explorer's graphs (ASYNC folds a recorded move
+    into the low three bits of a group's frame)."""
+    shift = 3 if model.scheduler == "async" else 0
+    seen = np.zeros((len(FRAME_NAMES), 64), dtype=np.uint8)
+    for n in range(1, settings.max_robots + 1):
+        graph = explore(model, model.initial_states(n, settings.multiplicity))
+        for state, expanded in zip(graph.states, graph.expanded):
+            if expanded:
+                occupied = vertices(state)
+                for c, h, f, _ in state:
+                    seen[f >> shift, view_at((c, h), occupied)] = 1
+    return seen
 
 
 def _option(family: Family, free: dict, view: int, move: int) -> tuple[int, int]:
@@ -191,9 +217,7 @@ def synthesize(family: Family, settings: CheckSettings, *, limit: int | None = N
                 raise RuntimeError(f"the check of {table.name} is incomplete: {result.incomplete}")
             if not result.violations:
                 # Block every table with the same moves on the views the check read.
-                views = reachable_views(table, settings)
-                relevant = sorted(range(len(picks)) if views is None else
-                                  {free[w][0] for w in views & free.keys()})
+                relevant = sorted({free[w][0] for w in reachable_views(table, settings) & free.keys()})
                 out.working.append(Working(picks, table, tuple(relevant)))
                 if not relevant:  # every table of the family works
                     break
@@ -259,7 +283,7 @@ def synthesis_document(synthesis: Synthesis) -> dict:
         table = representative(family, w, f"{family.name}-{i}")
         read = [v for c in w.relevant for v in family.choices[c].members]
         worst = None
-        if settings.scheduler != "async" and "P3" in settings.properties:
+        if "P3" in settings.properties:
             result = run(table, max_robots=settings.max_robots, scheduler=settings.scheduler,
                          agreement=settings.agreement, multiplicity=settings.multiplicity,
                          properties=("P4",), engine=settings.engine, jobs=settings.jobs)
