@@ -26,11 +26,9 @@ point, gives a second point.
 
 from __future__ import annotations
 
-from collections import deque
-
 from .configuration import IDENTITY, Transform, apply, compose
 from .explore import Graph, strongly_connected_components
-from .polygon import inverse
+from .polygon import inverse, placed_search, transforms_to_root, walk
 
 __all__ = ["Points", "reachable_points", "scattered", "gathering_pair", "gathering_vertex"]
 
@@ -58,15 +56,7 @@ def reachable_points(graph: Graph, gathered) -> list[Points]:
     succ = lambda i: (j for j, _ in graph.edges[i])
     for component in strongly_connected_components(range(len(graph.states)), succ):
         members = set(component)
-        root = component[0]
-        to_root: dict[int, Transform] = {root: IDENTITY}
-        queue = deque([root])
-        while queue:
-            u = queue.popleft()
-            for v, (_, t) in graph.edges[u]:
-                if v in members and v not in to_root:
-                    to_root[v] = compose(to_root[u], t)
-                    queue.append(v)
+        to_root = transforms_to_root(graph, component)
         loops = set()
         total: Points = ()
         for u in component:
@@ -95,44 +85,18 @@ def gathering_pair(graph: Graph, start: int, gathered, max_depth: int | None = N
     """Two schedules from initial state ``start`` that gather on different vertices: the
     shortest that gathers at all, and the shortest that gathers elsewhere.
 
-    A breadth-first search over ``(state, transform)`` pairs, the transform placing
-    the state in the start's coordinates. Returns two paths (``(state, label)`` lists
-    as :func:`verifier.explore.path_to` gives) and the two vertices, or ``None`` if
-    no such pair is found within ``max_depth`` rounds.
+    A breadth-first search over ``(state, transform)`` pairs
+    (:func:`verifier.polygon.placed_search`). Returns two paths (``(state, label)``
+    lists as :func:`verifier.explore.path_to` gives) and the two vertices, or ``None``
+    if no such pair is found within ``max_depth`` rounds.
     """
-    begin = (start, IDENTITY)
-    parent: dict = {begin: None}
-    frontier = [begin]
     first = None
-    depth = 0
-    while frontier:
-        following = []
-        for node in frontier:
-            i, t = node
-            if gathered(graph.states[i]):
-                point = apply(t, *gathering_vertex(graph.states[i]))
-                if first is None:
-                    first = (node, point)
-                elif point != first[1]:
-                    return _walk(parent, first[0]), _walk(parent, node), first[1], point
-            if max_depth is not None and depth >= max_depth:
-                continue
-            for j, label in graph.edges[i]:
-                child = (j, compose(t, label[1]))
-                if child not in parent:
-                    parent[child] = (node, label)
-                    following.append(child)
-        frontier = following
-        depth += 1
+    for node, parent in placed_search(graph, start, max_depth):
+        i, t = node
+        if gathered(graph.states[i]):
+            point = apply(t, *gathering_vertex(graph.states[i]))
+            if first is None:
+                first = (walk(parent, node), point)
+            elif point != first[1]:
+                return first[0], walk(parent, node), first[1], point
     return None
-
-
-def _walk(parent, node) -> list:
-    """The path from the search's start to ``node``, as ``(state, label)`` pairs."""
-    path = []
-    while parent[node] is not None:
-        prev, label = parent[node]
-        path.append((node[0], label))
-        node = prev
-    path.append((node[0], None))
-    return path[::-1]

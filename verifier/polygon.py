@@ -26,7 +26,8 @@ from .configuration import IDENTITY, Transform, apply, compose
 from .explore import Graph, strongly_connected_components
 from .grid import BoundingPolygon
 
-__all__ = ["Extremes", "reachable_extremes", "leaves_polygon", "polygon_of", "inverse", "escape_path"]
+__all__ = ["Extremes", "reachable_extremes", "leaves_polygon", "polygon_of", "inverse", "escape_path",
+           "transforms_to_root", "placed_search", "walk"]
 
 #: ``(min c, max c, max h, min h+c, min h-c)``, or ``None`` for unbounded.
 Extremes = tuple[int, int, int, int, int] | None
@@ -74,6 +75,22 @@ def _closure(loops: set[Transform]) -> tuple[bool, Transform | None]:
     return True, next(iter(reflections), None)
 
 
+def transforms_to_root(graph: Graph, component) -> dict[int, Transform]:
+    """For each state of a strongly connected component, the transform placing it in the
+    coordinates of the component's first state (its root), along a breadth-first tree."""
+    members = set(component)
+    root = component[0]
+    to_root: dict[int, Transform] = {root: IDENTITY}
+    queue = deque([root])
+    while queue:
+        u = queue.popleft()
+        for v, (_, t) in graph.edges[u]:
+            if v in members and v not in to_root:
+                to_root[v] = compose(to_root[u], t)
+                queue.append(v)
+    return to_root
+
+
 def reachable_extremes(graph: Graph) -> list[Extremes]:
     """The reachable extremes of every state, in its own coordinates."""
     result: list[Extremes] = [None] * len(graph.states)
@@ -81,14 +98,7 @@ def reachable_extremes(graph: Graph) -> list[Extremes]:
     for component in strongly_connected_components(range(len(graph.states)), succ):
         members = set(component)
         root = component[0]
-        to_root: dict[int, Transform] = {root: IDENTITY}
-        queue = deque([root])
-        while queue:
-            u = queue.popleft()
-            for v, (_, t) in graph.edges[u]:
-                if v in members and v not in to_root:
-                    to_root[v] = compose(to_root[u], t)
-                    queue.append(v)
+        to_root = transforms_to_root(graph, component)
         loops = set()
         total: Extremes = _own(graph.states[root])
         for u in component:
@@ -126,36 +136,52 @@ def leaves_polygon(extremes: Extremes, poly: BoundingPolygon) -> bool:
             or hpc < poly.h_min + poly.c_min or hmc < poly.h_min - poly.c_max)
 
 
-def escape_path(graph: Graph, start: int, max_depth: int | None = None):
-    """A shortest path from initial state ``start`` to a state with a robot outside its polygon.
-
-    Searches ``(state, transform)`` pairs, the transform placing the state in the
-    initial state's coordinates. Returns the list of edge labels and the index of
-    the escaping state, or ``None`` if none is found within ``max_depth`` steps.
-    """
-    poly = polygon_of(graph.states[start])
+def placed_search(graph: Graph, start: int, max_depth: int | None = None):
+    """Breadth first over ``(state, transform)`` pairs from initial state ``start``, the
+    transform placing the state in the start's coordinates, at most ``max_depth``
+    rounds deep: yields each pair (before following its edges) and the parent map that
+    :func:`walk` reads."""
     begin = (start, IDENTITY)
-    parent = {begin: None}
+    parent: dict = {begin: None}
     frontier = [begin]
     depth = 0
     while frontier:
-        nxt_frontier = []
+        following = []
         for node in frontier:
-            i, t = node
-            if any(not poly.contains(apply(t, g[0], g[1])) for g in graph.states[i]):
-                labels = []
-                while parent[node] is not None:
-                    prev, label = parent[node]
-                    labels.append(label)
-                    node = prev
-                return labels[::-1], i
+            yield node, parent
             if max_depth is not None and depth >= max_depth:
                 continue
+            i, t = node
             for j, label in graph.edges[i]:
                 child = (j, compose(t, label[1]))
                 if child not in parent:
                     parent[child] = (node, label)
-                    nxt_frontier.append(child)
-        frontier = nxt_frontier
+                    following.append(child)
+        frontier = following
         depth += 1
+
+
+def walk(parent, node) -> list:
+    """The path from the search's start to ``node``, as ``(state, label)`` pairs
+    (:func:`verifier.explore.path_to`'s form)."""
+    path = []
+    while parent[node] is not None:
+        prev, label = parent[node]
+        path.append((node[0], label))
+        node = prev
+    path.append((node[0], None))
+    return path[::-1]
+
+
+def escape_path(graph: Graph, start: int, max_depth: int | None = None):
+    """A shortest path from initial state ``start`` to a state with a robot outside its polygon.
+
+    Returns the list of edge labels and the index of the escaping state, or ``None``
+    if none is found within ``max_depth`` steps.
+    """
+    poly = polygon_of(graph.states[start])
+    for node, parent in placed_search(graph, start, max_depth):
+        i, t = node
+        if any(not poly.contains(apply(t, g[0], g[1])) for g in graph.states[i]):
+            return [label for _, label in walk(parent, node)[1:]], i
     return None

@@ -17,7 +17,7 @@ from numba import njit
 
 from .keys import code_cell, unpack_codes
 
-__all__ = ["reachable_extremes", "own_extremes"]
+__all__ = ["reachable_extremes", "own_extremes", "to_root"]
 
 
 @njit(cache=True)
@@ -50,6 +50,27 @@ def _join(total, e):
     total[2] = max(total[2], e[2])
     total[3] = min(total[3], e[3])
     total[4] = min(total[4], e[4])
+
+
+@njit(cache=True)
+def to_root(indptr, indices, labels, comp, k, root, tm, tdc, tdh, seen, queue):
+    """The transforms ``(tm, tdc, tdh)[v]`` placing every state ``v`` of component ``k`` in
+    the coordinates of its ``root``, along a breadth-first tree; marks them ``seen``."""
+    tm[root], tdc[root], tdh[root] = 0, 0, 0
+    seen[root] = 1
+    queue[0] = root
+    qh, qt = 0, 1
+    while qh < qt:
+        u = queue[qh]
+        qh += 1
+        for e in range(indptr[u], indptr[u + 1]):
+            v = indices[e]
+            if comp[v] == k and not seen[v]:
+                m, dc, dh = _unpack_label(labels[e])
+                tm[v], tdc[v], tdh[v] = _compose(tm[u], tdc[u], tdh[u], m, dc, dh)
+                seen[v] = 1
+                queue[qt] = v
+                qt += 1
 
 
 @njit(cache=True)
@@ -90,21 +111,7 @@ def reachable_extremes(indptr, indices, labels, own, comp, order, start):
     for k in range(len(start) - 1):
         lo, hi = start[k], start[k + 1]
         root = order[lo]
-        tm[root], tdc[root], tdh[root] = 0, 0, 0
-        seen[root] = 1
-        queue[0] = root
-        qh, qt = 0, 1
-        while qh < qt:
-            u = queue[qh]
-            qh += 1
-            for e in range(indptr[u], indptr[u + 1]):
-                v = indices[e]
-                if comp[v] == k and not seen[v]:
-                    m, dc, dh = _unpack_label(labels[e])
-                    tm[v], tdc[v], tdh[v] = _compose(tm[u], tdc[u], tdh[u], m, dc, dh)
-                    seen[v] = 1
-                    queue[qt] = v
-                    qt += 1
+        to_root(indptr, indices, labels, comp, k, root, tm, tdc, tdh, seen, queue)
         for j in range(5):
             total[j] = own[root, j]
         bounded = True

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .extremes import _compose, _inverse, _unpack_label
+from .extremes import _compose, _inverse, _unpack_label, to_root
 
 __all__ = ["reachable_point_counts"]
 
@@ -51,21 +51,7 @@ def reachable_point_counts(indptr, indices, labels, gathered, vertex_c, vertex_h
     for k in range(len(start) - 1):
         lo, hi = start[k], start[k + 1]
         root = order[lo]
-        tm[root], tdc[root], tdh[root] = 0, 0, 0
-        seen[root] = 1
-        queue[0] = root
-        qh, qt = 0, 1
-        while qh < qt:
-            u = queue[qh]
-            qh += 1
-            for e in range(indptr[u], indptr[u + 1]):
-                v = indices[e]
-                if comp[v] == k and not seen[v]:
-                    m, dc, dh = _unpack_label(labels[e])
-                    tm[v], tdc[v], tdh[v] = _compose(tm[u], tdc[u], tdh[u], m, dc, dh)
-                    seen[v] = 1
-                    queue[qt] = v
-                    qt += 1
+        to_root(indptr, indices, labels, comp, k, root, tm, tdc, tdh, seen, queue)
         count = 0
         for q in range(lo, hi):
             u = order[q]
