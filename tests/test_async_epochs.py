@@ -13,7 +13,7 @@ from verifier.asynchronous import IDLE, AsyncModel
 from verifier.check import run
 from verifier.configuration import FRAME_INDEX
 from verifier.epochs import bounds
-from verifier.grid import AGREEMENT_FRAMES, DIRECTIONS, MOVE_NAMES, STAY
+from verifier.grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY
 from verifier.mutants import single_view_mutants
 from verifier.properties import PROPERTIES
 from verifier.rules import RuleTable, paper_table

@@ -207,6 +207,10 @@ def test_verify_prove_refuses_async_and_bad_tables_in_one_line(tmp_path, capsys)
     bad.write_text('{"rules": {"0011": "S"}}')
     assert main(["prove", "--algorithm", str(bad), "--report-dir", str(tmp_path)]) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
+    # A report directory that cannot be made: one line, exit 2, no traceback.
+    assert main(["prove", "--report-dir", str(bad / "reports")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "bad.json" in err[0]
 
 
 def test_the_run_report_has_an_every_n_column(tmp_path, capsys):

@@ -604,29 +604,13 @@ def synthesize(family, *, max_robots: int, properties: Iterable[str] = ("P1", "P
         import pysat  # noqa: F401 - only to say what is missing
     except ImportError:
         raise InputError("verify synthesize: needs python-sat: pip install -e '.[synthesize]'") from None
-    from .synthesize import synthesis_document
+    from .synthesize import CheckSettings, synthesis_document
     from .synthesize import synthesize as search
     _model(scheduler, agreement)
-    settings = _complete_checks()(max_robots, _properties(properties), scheduler, agreement, multiplicity,
-                               engine or "compiled")
+    settings = CheckSettings(max_robots, _properties(properties), scheduler, agreement, multiplicity,
+                             engine or "compiled")
     report = (lambda s: progress(s.checked, len(s.working), s.clauses)) if progress else None
     return SynthesisResult(synthesis_document(search(_family(family), settings, limit=limit, progress=report)))
-
-
-@functools.cache
-def _complete_checks():
-    """:class:`verifier.synthesize.CheckSettings` whose checks raise :class:`SearchIncomplete`
-    rather than return an incomplete run (a run turns an interrupt into one). Built on
-    first use: ``import verifier`` does not load the synthesis module."""
-    from .synthesize import CheckSettings
-
-    class CompleteChecks(CheckSettings):
-        def check(self, table):
-            result = super().check(table)
-            if result.status == "incomplete":
-                raise SearchIncomplete(f"the check of {table.name}: {result.incomplete}")
-            return result
-    return CompleteChecks
 
 
 class ProofResult(_Study):

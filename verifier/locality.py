@@ -9,8 +9,9 @@ module lists its patches and gives three things:
 - the **argument** (*sound*): a violation in any reachable configuration, of any
   size, shows in the first round of some patch. So if no patch shows it, the
   property holds for every n;
-- its **cutoff**: the most robots a patch holds. A violation that exists at all
-  exists from an initial configuration of at most that many robots;
+- its **cutoff**: the most robots a patch holds. For an *exact* argument under
+  SSYNC (all but P1 and deadlock freedom, see :class:`Argument`) a violation that
+  exists at all exists from an initial configuration of at most that many robots;
 - why a violating patch is a **real counterexample**: a patch is a connected
   configuration, hence an initial configuration, and its one-round trace is
   built and replayed by :func:`verifier.replay.replay` like every trace. A patch
@@ -436,8 +437,10 @@ def prove(table: RuleTable, *, scheduler: str = "ssync", agreement: str = "one-a
         verdicts[pid] = Verdict(pid, "bounded", text)
     halves = [verdicts[h] for h in ("P3-deadlock", "P3-gathered") if verdicts[h].status == "violated"]
     if halves:
-        verdicts["P3"].status, verdicts["P3"].trace = "violated", halves[0].trace
-        verdicts["P3"].reason = f"its {halves[0].prop[3:]} half has a local counterexample"
+        half = halves[0]
+        verdicts["P3"].status, verdicts["P3"].trace = "violated", half.trace
+        verdicts["P3"].cutoff, verdicts["P3"].patches = half.cutoff, half.patches
+        verdicts["P3"].reason = f"its {half.prop[3:]} half has a local counterexample"
     return {pid: verdicts[pid] for pid in _ORDER}
 
 

@@ -19,9 +19,10 @@ Each state and edge is annotated with what the checker would say about it
   edge of a shortest escape from each initial state is marked;
 - the states of every strongly connected component that holds a fair cycle
   (:mod:`verifier.livelock`) are marked P3 livelock;
-- P5: a start whose schedules gather on two or more vertices is marked, with the
-  two gathered states of a pair of schedules that shows it
-  (:mod:`verifier.gathering_point`).
+- P5: a start whose schedules gather on two or more vertices is marked with two
+  of the vertices (in its coordinates), and so are the gathered state or states
+  where a pair of such schedules ends (one stored state when the two gathered
+  configurations differ only by a translation) (:mod:`verifier.gathering_point`).
 
 The *worst-case schedule* highlighted is exact or absent. Under SSYNC it is
 the witness of :func:`verifier.epochs.witness_rounds` (a schedule attaining
@@ -229,14 +230,15 @@ def livelock_states(model, graph: Graph) -> list[int]:
 
 def gathering_split(model, graph: Graph) -> dict[int, list[str]]:
     """P5 (Gupta & Kulkarni): for each initial state whose schedules gather on two or more
-    vertices, the start and the two gathered states of the pair of schedules that
-    :func:`verifier.gathering_point.gathering_pair` finds."""
+    vertices, the start (with the two vertices) and the gathered states where the pair of
+    schedules :func:`verifier.gathering_point.gathering_pair` finds ends."""
     points = reachable_points(graph, model.gathered)
     out: dict[int, list[str]] = {}
     for start in scattered(graph, points):
-        first, second, _, _ = gathering_pair(graph, start, model.gathered)
-        out.setdefault(start, []).append("P5 two gathering points")
-        for end in {first[-1][0], second[-1][0]}:
+        first, second, p, q = gathering_pair(graph, start, model.gathered)
+        out.setdefault(start, []).append(f"P5 two gathering points ({p[0]},{p[1]}) and ({q[0]},{q[1]})")
+        # Both may end in one stored state: the same configuration, placed apart.
+        for end in sorted({first[-1][0], second[-1][0]}):
             out.setdefault(end, []).append("P5 a gathering point")
     return out
 

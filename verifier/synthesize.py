@@ -47,6 +47,7 @@ from .engine.check import initial_keys
 from .engine.model import tables_of
 from .engine.search import search
 from .engine.views import seen_views
+from .errors import SearchIncomplete
 from .explore import explore
 from .families import Family
 from .grid import AGREEMENT_FRAMES, STAY, frame_move, frame_view, view_at, view_key
@@ -214,7 +215,7 @@ def synthesize(family: Family, settings: CheckSettings, *, limit: int | None = N
             result = settings.check(table)
             out.checked += 1
             if _incomplete(result):
-                raise RuntimeError(f"the check of {table.name} is incomplete: {result.incomplete}")
+                raise SearchIncomplete(f"the check of {table.name}: {result.incomplete}")
             if not result.violations:
                 # Block every table with the same moves on the views the check read.
                 relevant = sorted({free[w][0] for w in reachable_views(table, settings) & free.keys()})
@@ -244,7 +245,7 @@ def brute_force(family: Family, settings: CheckSettings) -> list[tuple[list[int]
         table = family.table(list(picks))
         result = settings.check(table)
         if _incomplete(result):
-            raise RuntimeError(f"the check of {table.name} is incomplete: {result.incomplete}")
+            raise SearchIncomplete(f"the check of {table.name}: {result.incomplete}")
         if not result.violations:
             working.append((list(picks), table))
     return working

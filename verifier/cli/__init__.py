@@ -90,3 +90,8 @@ def main(argv: list[str] | None = None) -> int:
         return ExitCode.INCOMPLETE
     except BrokenPipeError:
         return ExitCode.HOLDS
+    except (FileNotFoundError, NotADirectoryError, IsADirectoryError, PermissionError) as exc:
+        # A report directory or output file that cannot be written (reading is checked
+        # where files are read, with messages of their own).
+        print(f"error: {exc.filename}: {exc.strerror}", file=sys.stderr)
+        return ExitCode.USAGE
