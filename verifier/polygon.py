@@ -176,12 +176,12 @@ def walk(parent, node) -> list:
 def escape_path(graph: Graph, start: int, max_depth: int | None = None):
     """A shortest path from initial state ``start`` to a state with a robot outside its polygon.
 
-    Returns the list of edge labels and the index of the escaping state, or ``None``
-    if none is found within ``max_depth`` steps.
+    Returns the path (``(state, label)`` pairs, :func:`verifier.explore.path_to`'s form),
+    or ``None`` if none is found within ``max_depth`` steps.
     """
     poly = polygon_of(graph.states[start])
     for node, parent in placed_search(graph, start, max_depth):
         i, t = node
         if any(not poly.contains(apply(t, g[0], g[1])) for g in graph.states[i]):
-            return [label for _, label in walk(parent, node)[1:]], i
+            return walk(parent, node)
     return None

@@ -112,19 +112,12 @@ def record_escape(finder: Finder, model, graph, leaving):
     order; the earliest among equals), which are known to leave their polygon."""
     best = None
     for i in leaving:
-        found = escape_path(graph, i, None if best is None else len(best[1]) - 1)
-        if found is not None and (best is None or len(found[0]) < len(best[1])):
-            best = (i, found[0])
+        found = escape_path(graph, i, None if best is None else len(best) - 2)
+        if found is not None and (best is None or len(found) < len(best)):
+            best = found
     if best is None:
         return
-    i, labels = best
-    path = [(i, None)]
-    # Re-walk the labels to recover the state indices along the path.
-    for label in labels:
-        here = path[-1][0]
-        j = next(j for j, lab in graph.edges[here] if lab == label)
-        path.append((j, label))
-    start, rounds, _ = model.label_path(graph, path)
+    start, rounds, _ = model.label_path(graph, best)
     finder.record("P2", "escape", "a robot leaves the bounding polygon of the initial configuration",
                   start, rounds)
 

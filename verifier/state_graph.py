@@ -202,14 +202,12 @@ def escape_edges(graph: Graph) -> list[tuple[int, int]]:
     path on which a robot leaves the state's bounding polygon."""
     out = []
     for start in graph.initial:
-        found = escape_path(graph, start)
-        if found is None:
+        path = escape_path(graph, start)
+        if path is None:
             continue
-        here = start  # an initial state lies inside its own polygon: the path has an edge
-        for label in found[0]:
-            k = next(k for k, (_, lab) in enumerate(graph.edges[here]) if lab == label)
-            last, here = here, graph.edges[here][k][0]
-        out.append((last, k))
+        # An initial state lies inside its own polygon: the path has an edge.
+        (last, _), (_, label) = path[-2], path[-1]
+        out.append((last, next(k for k, (_, lab) in enumerate(graph.edges[last]) if lab == label)))
     return out
 
 
