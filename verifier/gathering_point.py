@@ -26,9 +26,9 @@ point, gives a second point.
 
 from __future__ import annotations
 
-from .configuration import IDENTITY, Transform, apply, compose
-from .explore import Graph, strongly_connected_components
-from .polygon import inverse, placed_search, transforms_to_root, walk
+from .configuration import Transform, apply
+from .explore import Graph
+from .polygon import condensation, inverse, placed_search, walk
 
 __all__ = ["Points", "reachable_points", "scattered", "gathering_pair", "gathering_vertex"]
 
@@ -53,22 +53,13 @@ def reachable_points(graph: Graph, gathered) -> list[Points]:
     """The reachable gathering points of every state, in its own coordinates; ``gathered``
     is the model's test of a gathered state."""
     result: list[Points] = [()] * len(graph.states)
-    succ = lambda i: (j for j, _ in graph.edges[i])
-    for component in strongly_connected_components(range(len(graph.states)), succ):
-        members = set(component)
-        to_root = transforms_to_root(graph, component)
-        loops = set()
+    for component, to_root, loops, exits in condensation(graph):
         total: Points = ()
         for u in component:
             if gathered(graph.states[u]):
                 total = _union(total, _image((gathering_vertex(graph.states[u]),), to_root[u]))
-            for v, (_, t) in graph.edges[u]:
-                if v in members:
-                    loop = compose(compose(to_root[u], t), inverse(to_root[v]))
-                    if loop != IDENTITY:
-                        loops.add(loop)
-                else:
-                    total = _union(total, _image(result[v], compose(to_root[u], t)))
+        for v, placed in exits:
+            total = _union(total, _image(result[v], placed))
         for loop in sorted(loops):
             total = _union(total, _image(total, loop))
         for u in component:

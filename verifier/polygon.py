@@ -27,7 +27,7 @@ from .explore import Graph, strongly_connected_components
 from .grid import BoundingPolygon
 
 __all__ = ["Extremes", "reachable_extremes", "leaves_polygon", "polygon_of", "inverse", "escape_path",
-           "transforms_to_root", "placed_search", "walk"]
+           "transforms_to_root", "condensation", "placed_search", "walk"]
 
 #: ``(min c, max c, max h, min h+c, min h-c)``, or ``None`` for unbounded.
 Extremes = tuple[int, int, int, int, int] | None
@@ -91,25 +91,38 @@ def transforms_to_root(graph: Graph, component) -> dict[int, Transform]:
     return to_root
 
 
-def reachable_extremes(graph: Graph) -> list[Extremes]:
-    """The reachable extremes of every state, in its own coordinates."""
-    result: list[Extremes] = [None] * len(graph.states)
+def condensation(graph: Graph):
+    """The strongly connected components, sinks first, each with what a bottom-up pass
+    needs: its states (the first is its root), the transform placing each in the root's
+    coordinates, its *loops* (the transforms, other than the identity, that cycles through
+    the root compose to) and its *exits* (each edge leaving it: the successor, and the
+    transform placing the successor in the root's coordinates)."""
     succ = lambda i: (j for j, _ in graph.edges[i])
     for component in strongly_connected_components(range(len(graph.states)), succ):
         members = set(component)
-        root = component[0]
         to_root = transforms_to_root(graph, component)
-        loops = set()
-        total: Extremes = _own(graph.states[root])
+        loops, exits = set(), []
         for u in component:
-            total = _join(total, _moved(_own(graph.states[u]), to_root[u]))
             for v, (_, t) in graph.edges[u]:
+                placed = compose(to_root[u], t)
                 if v in members:
-                    loop = compose(compose(to_root[u], t), inverse(to_root[v]))
+                    loop = compose(placed, inverse(to_root[v]))
                     if loop != IDENTITY:
                         loops.add(loop)
                 else:
-                    total = _join(total, _moved(result[v], compose(to_root[u], t)))
+                    exits.append((v, placed))
+        yield component, to_root, loops, exits
+
+
+def reachable_extremes(graph: Graph) -> list[Extremes]:
+    """The reachable extremes of every state, in its own coordinates."""
+    result: list[Extremes] = [None] * len(graph.states)
+    for component, to_root, loops, exits in condensation(graph):
+        total: Extremes = _own(graph.states[component[0]])
+        for u in component:
+            total = _join(total, _moved(_own(graph.states[u]), to_root[u]))
+        for v, placed in exits:
+            total = _join(total, _moved(result[v], placed))
         bounded, reflection = _closure(loops)
         if not bounded:
             total = None

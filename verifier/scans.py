@@ -107,14 +107,21 @@ def scan_polygon(finder: Finder, model, graph):
                                          if leaves_polygon(extremes[i], polygon_of(graph.states[i]))])
 
 
+def _shortest(starts, search, length):
+    """The shortest of ``search(start, max_depth)`` over ``starts`` (the earliest among
+    equals), each search bounded to beat the best so far; ``length`` counts a find's states."""
+    best = None
+    for i in starts:
+        found = search(i, None if best is None else length(best) - 2)
+        if found is not None and (best is None or length(found) < length(best)):
+            best = found
+    return best
+
+
 def record_escape(finder: Finder, model, graph, leaving):
     """Record P2 with the shortest escape from any of the initial states ``leaving`` (in
     order; the earliest among equals), which are known to leave their polygon."""
-    best = None
-    for i in leaving:
-        found = escape_path(graph, i, None if best is None else len(best) - 2)
-        if found is not None and (best is None or len(found) < len(best)):
-            best = found
+    best = _shortest(leaving, lambda i, depth: escape_path(graph, i, depth), len)
     if best is None:
         return
     start, rounds, _ = model.label_path(graph, best)
@@ -132,11 +139,8 @@ def record_pair(finder: Finder, model, graph, starts):
     """Record P5 with a pair of schedules from one of the initial states ``starts`` (in
     order; known to gather on two or more vertices) that gather on different vertices,
     the second of them as short as possible (the earliest start among equals)."""
-    best = None
-    for i in starts:
-        found = gathering_pair(graph, i, model.gathered, None if best is None else len(best[1]) - 2)
-        if found is not None and (best is None or len(found[1]) < len(best[1])):
-            best = found
+    best = _shortest(starts, lambda i, depth: gathering_pair(graph, i, model.gathered, depth),
+                     lambda found: len(found[1]))
     if best is None:
         return
     first, second, p, q = best
