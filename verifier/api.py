@@ -27,7 +27,7 @@ from html import escape
 from pathlib import Path
 from typing import Callable, Iterable, NamedTuple
 
-from .errors import InputError, SearchIncomplete
+from .errors import InputError
 from .rules import RuleTable
 
 __all__ = ["check", "Result", "PropertyResult", "Trace", "mutants", "MutantsResult", "impossibility",

@@ -110,10 +110,10 @@ def check_batch(spec: RunSpec, n: int, initial: list | None, wanted: frozenset, 
     scan_states(finder, model, graph)
     if finder.want("P2"):
         scan_polygon(finder, model, graph)
-    if "P3" in finder.wanted:
-        scan_livelock(finder, model, graph)
     if finder.want("P5"):
         scan_gathering(finder, model, graph)
+    if "P3" in finder.wanted:
+        scan_livelock(finder, model, graph)
     sizes = (len(graph.states), graph.transitions)
     digests = state_digests(graph.states)
     epochs = None

@@ -129,12 +129,17 @@ def _components(compiled, allowed) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return comp, order, start
 
 
-def _scan_polygon(finder, model, graph: LazyGraph):
+def _condensation(compiled):
+    """Each state's own extremes and the whole graph's components, which P2 and P5 share."""
+    own = own_extremes(compiled.lay.array, compiled.keys)
+    return (own, *_components(compiled, np.ones(compiled.states, dtype=bool)))
+
+
+def _scan_polygon(finder, model, graph: LazyGraph, condensed):
     """P2: reachable extremes over the condensation, then a shortest escape from the first
     violating initial states (:func:`verifier.scans.scan_polygon`)."""
     compiled = graph.compiled
-    own = own_extremes(compiled.lay.array, compiled.keys)
-    comp, order, start = _components(compiled, np.ones(compiled.states, dtype=bool))
+    own, comp, order, start = condensed
     ext, unbounded = reachable_extremes(compiled.indptr, compiled.indices, compiled.labels, own, comp, order, start)
     initial = graph.initial
     # An initial state's polygon in its own coordinates: its columns, h from 0 (the anchor
@@ -145,13 +150,12 @@ def _scan_polygon(finder, model, graph: LazyGraph):
     record_escape(finder, model, graph, initial[leaves].tolist())
 
 
-def _scan_gathering(finder, model, graph: LazyGraph):
+def _scan_gathering(finder, model, graph: LazyGraph, condensed):
     """P5: the gathering points every state reaches over the condensation, then the
     shortest pair of schedules from the starts with two or more
     (:func:`verifier.scans.scan_gathering`)."""
     compiled = graph.compiled
-    own = own_extremes(compiled.lay.array, compiled.keys)
-    comp, order, start = _components(compiled, np.ones(compiled.states, dtype=bool))
+    own, comp, order, start = condensed
     gathered = ((compiled.flags & GATHERED) != 0).astype(np.uint8)
     # A gathered state's vertex is its only column and its top row.
     counts = reachable_point_counts(compiled.indptr, compiled.indices, compiled.labels, gathered,
@@ -242,12 +246,15 @@ def check_batch(spec, n: int, initial, wanted: frozenset, epochs_blocked: bool, 
     graph = LazyGraph(compiled, model, tables.mirror)
     finder = Finder(wanted, model, n)
     _scan_states(finder, model, graph)
-    if finder.want("P2"):
-        _scan_polygon(finder, model, graph)
+    if finder.want("P2") or finder.want("P5"):
+        condensed = _condensation(compiled)
+        if finder.want("P2"):
+            _scan_polygon(finder, model, graph, condensed)
+        if finder.want("P5"):
+            _scan_gathering(finder, model, graph, condensed)
+        del condensed  # the livelock scan takes components of its own
     if "P3" in finder.wanted:
         _scan_livelock(finder, model, graph)
-    if finder.want("P5"):
-        _scan_gathering(finder, model, graph)
     sizes = (compiled.states, compiled.transitions)
     # A batch among several: its keys, to count distinct states over the batches.
     digests = None if initial is None else compiled.keys.copy()
