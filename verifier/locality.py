@@ -262,6 +262,11 @@ def _chain_patches(frames) -> Iterable[Patch]:
 
 # ------------------------------------------------------------------ judging a patch
 
+def _round(model, patch: Patch):
+    """The round a patch is judged by: its own action under SSYNC, everybody under FSYNC."""
+    return patch.action if model.scheduler == "ssync" else model.everybody(list(patch.groups))
+
+
 def _check(model, patch: Patch, prop: str, kinds=None):
     """The model's own check of ``prop`` on the patch's first round (SSYNC: the patch's
     action; FSYNC: everybody): ``(kind, description, action)`` or ``None``."""
@@ -272,7 +277,7 @@ def _check(model, patch: Patch, prop: str, kinds=None):
             action = check(ctx, model)
             if action is not None:
                 return kind, text, action
-    action = patch.action if model.scheduler == "ssync" else model.everybody(groups)
+    action = _round(model, patch)
     for pid, kind, text, check in model.step_checks:
         if pid == prop and (kinds is None or kind in kinds) and check(ctx, action, model.after(groups, ctx.moves, action)):
             return kind, text, action
@@ -282,7 +287,7 @@ def _check(model, patch: Patch, prop: str, kinds=None):
 def _disconnects(model, patch: Patch):
     """P1: the patch's round leaves the visibility graph disconnected."""
     groups = list(patch.groups)
-    action = patch.action if model.scheduler == "ssync" else model.everybody(groups)
+    action = _round(model, patch)
     after = model.after(groups, model.moves(groups), action)
     if is_connected(vertices(after)):
         return None
