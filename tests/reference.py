@@ -28,7 +28,7 @@ def naive_animals(n):
 # Labelled robots, every one of the 2^n - 1 activation subsets, plain dictionaries
 # and networkx. It shares nothing with verifier's explorer but the grid's
 # constants and the rule table's lookup, and it answers the same question: for
-# each property of SPEC §7, the first n at which it fails.
+# each property of docs/spec.md §7, the first n at which it fails.
 
 from itertools import combinations, product
 
@@ -343,7 +343,7 @@ def reference_first_violations(table, max_robots, agreement="one-axis", multipli
 # ---------------------------------------------------------------- naive worst-case epochs
 
 def naive_worst_epochs(table, positions, frames):
-    """SPEC §6 by brute force: over (labelled configuration, set A activated this epoch),
+    """docs/spec.md §6 by brute force: over (labelled configuration, set A activated this epoch),
     every non-empty subset of robots each round; the maximum index of the epoch in which
     the configuration becomes gathered. Only for tables whose rounds cannot cycle."""
     n = len(positions)

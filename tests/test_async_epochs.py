@@ -1,4 +1,4 @@
-"""Exact worst-case epochs under ASYNC (SPEC §6): the reduced computation against a naive one
+"""Exact worst-case epochs under ASYNC (docs/spec.md §6): the reduced computation against a naive one
 over (labelled robots with recorded moves, explicit set of robots that completed a cycle in
 the current epoch) with every event, Looks that see ``stay`` included, on every configuration
 of up to 4 robots; and the witness schedule, replayed event by event."""
@@ -25,7 +25,7 @@ GATHERED = "gathered"
 
 
 def naive_async_epochs(table, starts, frames):
-    """SPEC §6 by brute force for labelled starts sharing ``frames``: worst-case epochs of
+    """docs/spec.md §6 by brute force for labelled starts sharing ``frames``: worst-case epochs of
     each, ``None`` when a cycle of events completes epochs forever without gathering."""
     n = len(frames)
     everyone = frozenset(range(n))

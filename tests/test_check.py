@@ -1,5 +1,5 @@
 """End-to-end runs: the paper's table holds, broken tables are caught with replayable
-traces, reports are deterministic, and the CLI keeps its contract (SPEC §7-§9)."""
+traces, reports are deterministic, and the CLI keeps its contract (docs/spec.md §7-§9)."""
 
 import json
 import re

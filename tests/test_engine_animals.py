@@ -1,4 +1,4 @@
-"""The compiled enumerator against the Python generator, row by row and in order (SPEC §4)."""
+"""The compiled enumerator against the Python generator, row by row and in order (docs/spec.md §4)."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""The enumerator against OEIS and against a naive grow-and-dedupe enumeration (SPEC §4)."""
+"""The enumerator against OEIS and against a naive grow-and-dedupe enumeration (docs/spec.md §4)."""
 
 import json
 from math import comb

@@ -1,4 +1,4 @@
-"""Exact worst-case epochs (SPEC §6): the reduced computation against the naive one over
+"""Exact worst-case epochs (docs/spec.md §6): the reduced computation against the naive one over
 (labelled configuration, set of robots activated in the current epoch) with every
 activation subset, on every configuration of up to 5 robots and every multiplicity
 configuration of up to 4."""

@@ -1,4 +1,4 @@
-"""The grid, frames, canonical forms and the paper's geometry (SPEC §1, §2, §7 P2)."""
+"""The grid, frames, canonical forms and the paper's geometry (docs/spec.md §1, §2, §7 P2)."""
 
 import itertools
 

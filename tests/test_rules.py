@@ -1,4 +1,4 @@
-"""Algorithm 1 derived in code, the worked views of the proofs, and rule-table files (SPEC §3)."""
+"""Algorithm 1 derived in code, the worked views of the proofs, and rule-table files (docs/spec.md §3)."""
 
 import json
 import os

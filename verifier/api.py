@@ -40,7 +40,7 @@ def _one_of(what: str, value, known) -> None:
 
 
 def _properties(properties: Iterable[str] | str | None) -> tuple[str, ...]:
-    """The property ids to check (one id, or several), in the order of SPEC §7; all of
+    """The property ids to check (one id, or several), in the order of docs/spec.md §7; all of
     them for None."""
     from .properties import PROPERTY_IDS
     if properties is None:
@@ -62,7 +62,7 @@ def _model(scheduler: str, agreement: str) -> None:
 # ------------------------------------------------------------------ traces
 
 class Trace:
-    """A counterexample or a worst-case witness (SPEC §8): a run from an initial
+    """A counterexample or a worst-case witness (docs/spec.md §8): a run from an initial
     configuration, step by step.
 
     Parameters
@@ -216,7 +216,7 @@ class Result:
 
     @functools.cached_property
     def properties(self) -> dict[str, PropertyResult]:
-        """Property id -> :class:`PropertyResult`, in the order of SPEC §7."""
+        """Property id -> :class:`PropertyResult`, in the order of docs/spec.md §7."""
         violations = self._run.violations
         return {pid: PropertyResult(pid, p["lemma"], p["status"], p["first_violation_n"], p["kind"], p["reason"],
                                     p["every_n"], Trace(violations[pid].trace) if pid in violations else None)
@@ -230,7 +230,7 @@ class Result:
 
     @property
     def worst_epochs(self) -> dict[int, int]:
-        """n -> the exact worst-case epochs over all schedules (SPEC §6), for every n where
+        """n -> the exact worst-case epochs over all schedules (docs/spec.md §6), for every n where
         they were computed (P4 checked, and P1 and P3 hold)."""
         return {r["n"]: r["worst_epochs"] for r in self._run.per_n if r["worst_epochs"] is not None}
 
@@ -325,7 +325,7 @@ def check(table="paper", *, max_robots: int, scheduler: str = "ssync", agreement
     Parameters
     ----------
     table : {"paper"}, path, dict or RuleTable
-        The algorithm: ``"paper"`` (Algorithm 1), a rule-table file, its SPEC §3
+        The algorithm: ``"paper"`` (Algorithm 1), a rule-table file, its docs/spec.md §3
         document, or a :class:`RuleTable`.
     max_robots : int
         The largest swarm checked.
@@ -334,7 +334,7 @@ def check(table="paper", *, max_robots: int, scheduler: str = "ssync", agreement
     multiplicity : bool
         Also start from n robots on fewer than n vertices.
     properties : iterable of str, optional
-        The properties to check (SPEC §7 ids); all by default, the others are "not checked".
+        The properties to check (docs/spec.md §7 ids); all by default, the others are "not checked".
     engine : {"compiled", "python"}, optional
         ``compiled`` by default; ASYNC always runs on the python engine.
     jobs : int, optional

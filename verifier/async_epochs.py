@@ -1,6 +1,6 @@
-"""Exact worst-case gathering time in epochs under ASYNC (SPEC §5-6; Theorems 3-4, P4).
+"""Exact worst-case gathering time in epochs under ASYNC (docs/spec.md §5-6; Theorems 3-4, P4).
 
-SPEC §6 says an ASYNC epoch is the shortest run of events in which every robot
+docs/spec.md §6 says an ASYNC epoch is the shortest run of events in which every robot
 completes at least one Look-Move cycle, a Look that sees ``stay`` completing
 one. This module fixes the rest as follows.
 
@@ -12,10 +12,10 @@ one. This module fixes the rest as follows.
   first event by which every robot has completed a cycle since it began.
 - The *gathering time* of a schedule is the index of the epoch holding the event
   after which the configuration is first gathered: one vertex and no recorded
-  move (SPEC §6); 0 if it starts gathered. Like every scheduler's, the event that
+  move (docs/spec.md §6); 0 if it starts gathered. Like every scheduler's, the event that
   ends an epoch belongs to it.
 - The *worst case* of an initial configuration is the maximum gathering time
-  over all fair ASYNC schedules (SPEC §5). When P3 holds every finite run that
+  over all fair ASYNC schedules (docs/spec.md §5). When P3 holds every finite run that
   gathers goes on fairly (every later Look records ``stay``), so this is the
   maximum over finite runs that gather. It is infinite exactly when some fair
   run never gathers (P3 fails), and then :class:`verifier.epochs.Unbounded`.

@@ -1,4 +1,4 @@
-"""The asynchronous scheduler (SPEC §5 ``async``) as a model for :func:`verifier.explore.explore`.
+"""The asynchronous scheduler (docs/spec.md §5 ``async``) as a model for :func:`verifier.explore.explore`.
 
 Look and Move are separate atomic events. An idle robot may Look: it records
 the move its table gives for the view it sees now (``stay`` leaves it idle, so

@@ -1,6 +1,6 @@
 """One verification run: for n = 1..N, explore every schedule from every initial
-configuration and check each property of SPEC §7, keeping for each the first n at
-which it fails and a shortest counterexample there (SPEC §8).
+configuration and check each property of docs/spec.md §7, keeping for each the first n at
+which it fails and a shortest counterexample there (docs/spec.md §8).
 
 Fewest robots: n ascends and a property's search stops at the first n that
 violates it. Shortest: each n is explored breadth first and scanned in state
@@ -76,7 +76,7 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
         max_states: int | None = None, max_memory: int | None = None,
         jobs: int = 1, batch_size: int | None = None, checkpoint=None, cluster=None,
         progress=None) -> RunResult:
-    """Check ``table`` for every n up to ``max_robots`` under ``scheduler`` (SPEC §5).
+    """Check ``table`` for every n up to ``max_robots`` under ``scheduler`` (docs/spec.md §5).
 
     The compiled engine explores each n as one graph, with ``jobs`` threads or, given
     ``cluster`` (a ``distributed.Client``), partitioned over the cluster's workers by
@@ -132,7 +132,7 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
             for prop, violations in found.items():
                 # Shortest first; among equals the earliest batch, as in a single process.
                 result.violations[prop] = min(violations, key=lambda v: len(v.trace["steps"]))
-            # Fewest robots first, then the order of SPEC §7, whatever order the scans found them in.
+            # Fewest robots first, then the order of docs/spec.md §7, whatever order the scans found them in.
             result.violations = dict(sorted(result.violations.items(),
                                             key=lambda item: (item[1].n, PROPERTY_IDS.index(item[0]))))
             result.per_n.append({"n": n, "initial_configurations": sum(b.initial for b in done),

@@ -1,6 +1,6 @@
 """Configurations as the explorer stores them: robot multisets up to translation (and mirror).
 
-A configuration (paper, Definition "Configuration"; SPEC §4) is here a multiset of
+A configuration (paper, Definition "Configuration"; docs/spec.md §4) is here a multiset of
 robots, each with a vertex and a frame index (:data:`FRAME_NAMES`); robots with
 the same vertex and frame are interchangeable and form a *group*
 ``(c, h, frame, count)``. A *state* is the tuple of groups sorted by
@@ -84,5 +84,5 @@ def vertices(state: State) -> set[tuple[int, int]]:
 
 
 def is_gathered(state: State) -> bool:
-    """Gathered (SPEC §6): every robot on one vertex."""
+    """Gathered (docs/spec.md §6): every robot on one vertex."""
     return len(vertices(state)) == 1

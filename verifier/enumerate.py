@@ -1,4 +1,4 @@
-"""Initial configurations (SPEC §4): every connected set of n vertices of the triangular
+"""Initial configurations (docs/spec.md §4): every connected set of n vertices of the triangular
 grid up to translation (site animals of the triangular lattice = fixed polyhexes,
 OEIS A001207), the classes up to mirror, and the multiplicity family.
 

@@ -1,4 +1,4 @@
-"""Exact worst-case gathering time in epochs under SSYNC (SPEC §6; Theorems 3-4, P4).
+"""Exact worst-case gathering time in epochs under SSYNC (docs/spec.md §6; Theorems 3-4, P4).
 
 An *epoch* is the shortest run of rounds, from where the previous one ended, in
 which every robot is activated at least once; the gathering time of a schedule

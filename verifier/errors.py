@@ -1,4 +1,4 @@
-"""Exit codes (SPEC §9), the error types that the CLI turns into a one-line message (exit 2
+"""Exit codes (docs/spec.md §9), the error types that the CLI turns into a one-line message (exit 2
 for bad input, 3 for a search that did not finish), and the loss of a cluster worker
 (which ends a run incomplete)."""
 
@@ -8,7 +8,7 @@ __all__ = ["ExitCode", "InputError", "TableError", "TraceError", "SearchIncomple
 
 
 class ExitCode(IntEnum):
-    """Exit status of ``verify`` (SPEC §9)."""
+    """Exit status of ``verify`` (docs/spec.md §9)."""
 
     HOLDS = 0
     VIOLATED = 1
@@ -21,12 +21,12 @@ class InputError(Exception):
 
 
 class TableError(InputError):
-    """A rule table that cannot be read or is not a valid SPEC §3 table; the message
+    """A rule table that cannot be read or is not a valid docs/spec.md §3 table; the message
     names the file (or other source) and the entry."""
 
 
 class TraceError(InputError):
-    """A file that cannot be read as a counterexample trace (SPEC §8)."""
+    """A file that cannot be read as a counterexample trace (docs/spec.md §8)."""
 
 
 class SearchIncomplete(Exception):

@@ -4,7 +4,7 @@ A model is three pure functions, in the manner of stateright: the initial
 states, ``successors(state)`` giving ``(label, next_state)`` pairs in a fixed
 order, and ``expand(state)`` saying whether a state's successors are followed
 at all (the robot models stop at states that already break connectivity,
-SPEC §7). :func:`explore` builds the reachable graph breadth first, so state
+docs/spec.md §7). :func:`explore` builds the reachable graph breadth first, so state
 indices are in order of distance from the initial set and the parent links give
 shortest paths; :func:`strongly_connected_components` and :func:`path_to` are
 the graph algorithms the properties need.

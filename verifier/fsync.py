@@ -1,4 +1,4 @@
-"""The fully synchronous scheduler (SPEC §5 ``fsync``): every robot is activated every round.
+"""The fully synchronous scheduler (docs/spec.md §5 ``fsync``): every robot is activated every round.
 
 The model is :class:`verifier.ssync.SsyncModel` with one successor per state: the
 round that activates everybody. A cycle of such rounds is followed by the only

@@ -6,7 +6,7 @@ violation is two schedules from one start that reach gathered configurations
 on different vertices (in the start's coordinates). A schedule *gathers on* the
 vertex of every gathered configuration it reaches; when gathering is permanent
 (P3) that is the vertex it ends on. With explicit frames the frames are part of
-the initial configuration: the adversary fixes them once (SPEC §2), and P5 asks
+the initial configuration: the adversary fixes them once (docs/spec.md §2), and P5 asks
 about the scheduler's choices after that.
 
 States are stored up to translation (and mirror), so the vertex is tracked

@@ -2,7 +2,7 @@
 and the paper's geometry (Section 4, "Correctness results", definitions of layer,
 top most layer, vertical line, edges, width and depth; Section 4.2, bounding polygon).
 
-Coordinates follow SPEC §1: a vertex is ``(c, h)`` with ``c + h`` even, lying at
+Coordinates follow docs/spec.md §1: a vertex is ``(c, h)`` with ``c + h`` even, lying at
 ``x = c*sqrt(3)/2, y = h/2``. The agreed y-axis runs along a grid line, so a
 *vertical line* (fixed ``c``) is a grid line and a *layer* (fixed ``h``) is not.
 All distances reported by this module are in these integer units: one step
@@ -45,7 +45,7 @@ def neighbour(cell: Cell, move: int) -> Cell:
 def view_of(cell: Cell, occupied: Iterable[Cell] | Mapping[Cell, int]) -> int:
     """The global 6-bit view of a robot on ``cell``: bit ``d`` set iff neighbour ``d`` is occupied.
 
-    A robot sees nothing of its own vertex (no multiplicity detection, SPEC §2).
+    A robot sees nothing of its own vertex (no multiplicity detection, docs/spec.md §2).
 
     >>> view_of((0, 0), {(0, 2), (1, -1)}) == (1 << N) | (1 << SE)
     True
@@ -81,7 +81,7 @@ def parse_view_key(key: str) -> int:
     return sum(1 << d for d, ch in enumerate(key) if ch == "1")
 
 
-# Frames (SPEC §2) as permutations of the six directions. Each is an involution,
+# Frames (docs/spec.md §2) as permutations of the six directions. Each is an involution,
 # so the same permutation maps global to local and back.
 FRAMES = {
     "identity": (N, NE, SE, S, SW, NW),
@@ -214,7 +214,7 @@ def canonical_up_to_mirror(cells: Iterable[Cell]) -> int:
 
 
 def is_connected(cells: Iterable[Cell]) -> bool:
-    """Whether the visibility graph (SPEC §4: vertices at distance 1 joined) is connected."""
+    """Whether the visibility graph (docs/spec.md §4: vertices at distance 1 joined) is connected."""
     cells = set(cells)
     if not cells:
         return True
@@ -270,7 +270,7 @@ def depth(cells: Iterable[Cell], line: int) -> int:
 
 
 class BoundingPolygon(NamedTuple):
-    """The tight bounding polygon of SPEC §7 P2 (inside the paper's ABPCD, Lemma 7).
+    """The tight bounding polygon of docs/spec.md §7 P2 (inside the paper's ABPCD, Lemma 7).
 
     A vertex ``(c, h)`` is inside iff ``c_min <= c <= c_max``, ``h <= h_max``,
     ``h >= h_min - (c - c_min)`` and ``h >= h_min - (c_max - c)``: the smallest

@@ -106,5 +106,5 @@ def impossibility(examples_per_level: int = 3) -> dict:
 
 
 def _table_doc(row) -> dict:
-    """The six views (only one neighbour occupied) and their moves, as SPEC §3 keys."""
+    """The six views (only one neighbour occupied) and their moves, as docs/spec.md §3 keys."""
     return {view_key(1 << d): MOVE_NAMES[int(row[d])] for d in range(6)}

@@ -2,7 +2,7 @@
 
 Robots keep moving forever without gathering iff, among the non-gathered,
 connected states, some strongly connected component of non-stuttering rounds
-holds a cycle along which *every* robot is activated (SPEC §5 fairness). An
+holds a cycle along which *every* robot is activated (docs/spec.md §5 fairness). An
 activation that only wakes robots whose move is ``stay`` changes nothing, so
 the adversary may add those robots to every round for free; a robot that is
 never activated on a cycle must therefore want to move at every state of it.

@@ -1,6 +1,6 @@
 """Cutoff arguments (``verify prove``): the lemmas that are local hold for every n.
 
-A robot's move depends only on its 1-hop view and its frame (SPEC §2). A
+A robot's move depends only on its 1-hop view and its frame (docs/spec.md §2). A
 property whose violation is made by the moves of one or two robots is therefore
 settled for swarms of every size by checking *patches*: small connected
 configurations that reproduce those robots' views. For each such property this
@@ -29,7 +29,7 @@ use only which cells are empty and how the robots of interest move, so
 ``proven`` is sound under both schedulers. ASYNC has no local argument: a robot
 acts on a view that may be stale by the time it moves.
 
-As in the bounded search (SPEC §7: a state that breaks P1 is not expanded),
+As in the bounded search (docs/spec.md §7: a state that breaks P1 is not expanded),
 the lemmas speak of connected reachable configurations. Reachable
 configurations may hold several robots on a vertex; a robot's view does not
 show them, so the patches hold one robot per vertex except where a property
@@ -421,7 +421,7 @@ def _judge(argument: Argument, ssync, model, multiplicity: bool) -> Verdict:
 
 def prove(table: RuleTable, *, scheduler: str = "ssync", agreement: str = "one-axis",
           multiplicity: bool = False) -> dict[str, Verdict]:
-    """Every property's verdict for every n, in the order of SPEC §7.
+    """Every property's verdict for every n, in the order of docs/spec.md §7.
 
     Parameters
     ----------

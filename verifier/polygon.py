@@ -1,6 +1,6 @@
 """P2 (Lemma 7): no robot leaves the bounding polygon of its initial configuration.
 
-The polygon of SPEC §7 is the set of vertices with ``c_min <= c <= c_max``,
+The polygon of docs/spec.md §7 is the set of vertices with ``c_min <= c <= c_max``,
 ``h <= h_max``, ``h + c >= h_min + c_min`` and ``h - c >= h_min - c_max``, so it
 is enough to know, for every state, the extreme values of the five linear
 functionals ``c`` (min and max), ``h`` (max), ``h + c`` and ``h - c`` (min) over

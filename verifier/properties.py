@@ -1,4 +1,4 @@
-"""The properties of SPEC §7, each a small function citing the paper's claim it checks.
+"""The properties of docs/spec.md §7, each a small function citing the paper's claim it checks.
 
 State checks take a state's groups ``(c, h, frame, count)`` with each group's
 global move (and, where the lemma speaks of a robot's own view, its local view
@@ -58,7 +58,7 @@ def deadlocked(groups, moves) -> bool:
 
 
 def gathered_moves(groups, moves) -> int | None:
-    """P3: gathering is permanent (SPEC §6), so on a gathered configuration nobody moves."""
+    """P3: gathering is permanent (docs/spec.md §6), so on a gathered configuration nobody moves."""
     if len(_vertices(groups)) != 1:
         return None
     return next((i for i, m in enumerate(moves) if m != STAY), None)

@@ -1,4 +1,4 @@
-"""Replaying a trace (SPEC §8), deliberately independent of the explorers: a plain list of
+"""Replaying a trace (docs/spec.md §8), deliberately independent of the explorers: a plain list of
 robot positions, the rule table looked up view by view, and each property re-checked
 from its definition. A trace that does not replay is an internal error, never a result.
 SSYNC and FSYNC traces are rounds of activated robots; ASYNC traces are Look and Move
@@ -38,7 +38,7 @@ def _connected(points) -> bool:
 
 
 def _outside_polygon(first, positions) -> bool:
-    """Whether a robot is outside the bounding polygon (SPEC §7 P2) of ``first``."""
+    """Whether a robot is outside the bounding polygon (docs/spec.md §7 P2) of ``first``."""
     cs = [c for c, _ in first]
     hs = [h for _, h in first]
     c0, c1, h0, h1 = min(cs), max(cs), min(hs), max(hs)

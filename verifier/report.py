@@ -75,7 +75,7 @@ def _epochs_section(result: RunResult) -> dict | None:
             "distribution_n": rows[-1]["n"],
             "distribution": {str(k): v for k, v in (result.epochs_distribution or {}).items()},
             "witness": f"traces/witness-n{rows[-1]['n']}.json" if result.witness else None,
-            "units": "epochs (SPEC §6); under FSYNC an epoch is a round"}
+            "units": "epochs (docs/spec.md §6); under FSYNC an epoch is a round"}
 
 
 def write_reports(result: RunResult, directory: str | Path) -> dict:
@@ -139,7 +139,7 @@ def markdown(result: RunResult, doc: dict) -> str:
     lines += ["| " + " | ".join(row) + " |" for row in _property_table_rows(doc)]
     epochs = _epochs_rows(result)
     if epochs:
-        lines += ["", f"Worst-case epochs over all {result.scheduler.upper()} schedules, exact (SPEC §6):", "",
+        lines += ["", f"Worst-case epochs over all {result.scheduler.upper()} schedules, exact (docs/spec.md §6):", "",
                   "| n | worst-case epochs | attained by | 5/2·(n+1) | 2n | n/2 | FSYNC worst rounds |",
                   "|---|---|---|---|---|---|---|"]
         lines += ["| " + " | ".join(map(str, row)) + " |" for row in epochs]

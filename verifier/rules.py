@@ -1,5 +1,5 @@
 """Rule tables: a move for each of the 64 views, the paper's Algorithm 1 derived from its
-definitions, loading/validating tables in the SPEC §3 JSON format, and the picture of a
+definitions, loading/validating tables in the docs/spec.md §3 JSON format, and the picture of a
 table that ``verify table`` prints.
 
 A view is the 6-bit occupancy mask of a robot's neighbours in its *local* frame
@@ -63,7 +63,7 @@ class RuleTable(NamedTuple):
 
     @classmethod
     def from_json(cls, path: str | Path) -> RuleTable:
-        """Load a rule-table file (SPEC §3).
+        """Load a rule-table file (docs/spec.md §3).
 
         Raises
         ------
@@ -75,7 +75,7 @@ class RuleTable(NamedTuple):
 
     @classmethod
     def from_dict(cls, doc: dict, source: str = "table") -> RuleTable:
-        """A table from its SPEC §3 document (``{"name": ..., "rules": {view: move},
+        """A table from its docs/spec.md §3 document (``{"name": ..., "rules": {view: move},
         "default": "stay"}``); ``source`` names it in error messages and is the name
         when ``doc`` has none.
 
@@ -97,7 +97,7 @@ class RuleTable(NamedTuple):
         return resolve_table(str(spec))
 
     def to_dict(self) -> dict:
-        """The SPEC §3 document, all 64 views listed (what ``verify table --json`` prints)."""
+        """The docs/spec.md §3 document, all 64 views listed (what ``verify table --json`` prints)."""
         return table_document(self)
 
     def with_move(self, view: int | str, move: int | str, *, mirror: bool = True,
@@ -227,16 +227,16 @@ def is_invariant(table: RuleTable, agreement: str) -> bool:
 
     A robot in frame ``f`` that sees global view ``g`` moves ``f(table[f(g)])``;
     the table is frame-invariant iff that equals ``table[g]`` for every frame
-    and view, and then frames need not be part of the state (SPEC §2).
+    and view, and then frames need not be part of the state (docs/spec.md §2).
     """
     return all(frame_move(f, table.moves[frame_view(f, v)]) == table.moves[v]
                for f in AGREEMENT_FRAMES[agreement] for v in VIEWS)
 
 
-# ---------------------------------------------------------------- JSON files (SPEC §3)
+# ---------------------------------------------------------------- JSON files (docs/spec.md §3)
 
 def table_document(table: RuleTable) -> dict:
-    """The SPEC §3 document of a table, listing all 64 views (keys sorted)."""
+    """The docs/spec.md §3 document of a table, listing all 64 views (keys sorted)."""
     rules = {view_key(v): MOVE_NAMES[table.moves[v]] for v in VIEWS}
     return {"name": table.name, "rules": dict(sorted(rules.items())), "default": "stay"}
 
@@ -312,7 +312,7 @@ def parse_table(text: str, source: str) -> RuleTable:
 
 
 def load_table(path: str | Path) -> RuleTable:
-    """Load a rule-table JSON file (SPEC §3), raising :class:`TableError` with a one-line reason."""
+    """Load a rule-table JSON file (docs/spec.md §3), raising :class:`TableError` with a one-line reason."""
     return parse_table(read_text(path, "rule table", TableError), str(path))
 
 

@@ -1,4 +1,4 @@
-"""Scanning one explored graph for the violations of SPEC §7, shortest first (SPEC §8).
+"""Scanning one explored graph for the violations of docs/spec.md §7, shortest first (docs/spec.md §8).
 
 States are explored breadth first, so scanning them in index order meets the
 violations nearest the initial set first; P2 is judged through the reachable

@@ -1,4 +1,4 @@
-"""The semi-synchronous scheduler (SPEC §5 ``ssync``) as a model for :func:`verifier.explore.explore`.
+"""The semi-synchronous scheduler (docs/spec.md §5 ``ssync``) as a model for :func:`verifier.explore.explore`.
 
 Each round the adversary activates a non-empty subset of robots; all activated
 robots Look at the same configuration, then all Move. Robots are anonymous, and
@@ -11,12 +11,12 @@ are exactly the non-stuttering steps, and it is accounted for by fairness
 (:mod:`verifier.livelock`). A group on one vertex can be split, as Lemma 1's
 proof allows.
 
-Frames (SPEC §2): when the rule table commutes with every frame of the
+Frames (docs/spec.md §2): when the rule table commutes with every frame of the
 agreement level, frames are irrelevant and every robot has frame 0; otherwise
 each robot's frame is part of the state and the initial states carry every
 assignment. Mirror reduction is used only when frames are irrelevant and the
 table is mirror-invariant, since then mirror images behave as mirror images
-(SPEC §4).
+(docs/spec.md §4).
 """
 
 from __future__ import annotations
@@ -79,7 +79,7 @@ class SsyncModel:
                              for v in range(64)] for f in range(len(FRAME_NAMES))]
 
 
-    #: Properties of SPEC §7 judged on one state: (id, kind, description, check(ctx, model)),
+    #: Properties of docs/spec.md §7 judged on one state: (id, kind, description, check(ctx, model)),
     #: the check giving ``None`` or the action of a round that shows the violation.
     state_checks = (
         ("P3", "deadlock", "a non-gathered configuration in which no robot moves",
@@ -108,7 +108,7 @@ class SsyncModel:
         return canonical_state(groups, self.mirror)
 
     def expand(self, state: State) -> bool:
-        """Follow a state only while its visibility graph is connected (SPEC §7, P1)."""
+        """Follow a state only while its visibility graph is connected (docs/spec.md §7, P1)."""
         return is_connected(vertices(state))
 
     def gathered(self, state: State) -> bool:
@@ -201,7 +201,7 @@ class SsyncModel:
 
     # -------------------------------------------------------------- initial states
     def initial_states(self, n: int, multiplicity: bool = False) -> list[State]:
-        """Every initial configuration of ``n`` robots (SPEC §4), canonical, each once."""
+        """Every initial configuration of ``n`` robots (docs/spec.md §4), canonical, each once."""
         seen: dict[State, None] = {}
         for cells, counts in self._placements(n, multiplicity):
             for frames in self._frame_assignments(counts):

@@ -9,7 +9,7 @@ adversary picks the robots' frames, so every frame assignment of the start is
 an initial state.
 
 Each state and edge is annotated with what the checker would say about it
-(SPEC §7):
+(docs/spec.md §7):
 
 - a state that is not expanded breaks connectivity (P1, disconnection);
 - the model's ``state_checks`` (P3 deadlock and gathered-moves, L2, L3, L6)
@@ -26,7 +26,7 @@ Each state and edge is annotated with what the checker would say about it
 
 The *worst-case schedule* highlighted is exact or absent. Under SSYNC it is
 the witness of :func:`verifier.epochs.witness_rounds` (a schedule attaining
-the maximum gathering time in epochs, SPEC §6) walked onto this graph; its
+the maximum gathering time in epochs, docs/spec.md §6) walked onto this graph; its
 rounds that move nobody (they only end an epoch) are not edges and are not
 drawn. Under FSYNC it is the one run of the initial state (of the frame
 assignment) that gathers last, an epoch being a round. It is absent under
@@ -407,7 +407,7 @@ GREY, ORANGE, RED = "#95a5a6", "#e67e22", "#c0392b"
 
 
 def _xy(c: int, h: int) -> tuple[float, float]:
-    """Where a vertex lies relative to the origin, in pixels (SPEC §1, y pointing down)."""
+    """Where a vertex lies relative to the origin, in pixels (docs/spec.md §1, y pointing down)."""
     return c * HOP * math.sqrt(3) / 2, -h * HOP / 2
 
 

@@ -1,4 +1,4 @@
-"""Counterexample traces (SPEC §8): labelled robots, building a trace, JSON and text pictures.
+"""Counterexample traces (docs/spec.md §8): labelled robots, building a trace, JSON and text pictures.
 
 A trace names its robots ``0..n-1`` so that fairness and "the robot that moved"
 can be checked, although the algorithm never sees the names. Each step lists,
@@ -137,7 +137,7 @@ def build_trace(*, prop, kind: str, description: str, table: RuleTable, schedule
     """Run ``rounds`` (each a list of activated robot names) from ``start`` and record the trace.
 
     With ``epochs`` (a worst-case witness, P4) every step is marked with the
-    epoch it belongs to (SPEC §6) and the document claims that gathering happens
+    epoch it belongs to (docs/spec.md §6) and the document claims that gathering happens
     in epoch ``epochs``. With ``other`` (P5: a second schedule from the same start)
     the document also holds ``other``'s steps and the vertices both schedules
     gather on.
@@ -217,7 +217,7 @@ def schedules(doc: dict) -> list[dict]:
 
 
 def epoch_numbers(rounds, n: int) -> list[int]:
-    """The epoch (SPEC §6: shortest runs of rounds activating every robot, back to back
+    """The epoch (docs/spec.md §6: shortest runs of rounds activating every robot, back to back
     from round 1) that each round belongs to."""
     numbers, epoch, seen = [], 1, set()
     for activated in rounds:

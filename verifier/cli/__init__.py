@@ -1,4 +1,4 @@
-"""The ``verify`` command line (SPEC §9 exit codes; stdout for results, stderr for progress).
+"""The ``verify`` command line (docs/spec.md §9 exit codes; stdout for results, stderr for progress).
 
 One module per subcommand group; each command parses its arguments, calls the public
 API (:mod:`verifier.api`; ``enumerate``, ``export-promela`` and ``graph``, which it does
@@ -64,7 +64,7 @@ def _top_help() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``verify``; returns the exit status (SPEC §9)."""
+    """Entry point of ``verify``; returns the exit status (docs/spec.md §9)."""
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
         if not argv or argv[0] in ("-h", "--help"):

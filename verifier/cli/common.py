@@ -23,7 +23,7 @@ MAX_ROBOTS = 31
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse that reports a usage error as one line (SPEC §9: exit 2, no traceback)."""
+    """argparse that reports a usage error as one line (docs/spec.md §9: exit 2, no traceback)."""
 
     def error(self, message):
         raise InputError(f"{self.prog}: {message}")

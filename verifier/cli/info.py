@@ -49,7 +49,7 @@ def cmd_enumerate(args) -> int:
 
 def _enumerate_parser() -> _Parser:
     p = _Parser(prog="verify enumerate",
-                description="Count the connected initial configurations (SPEC §4) for each n.")
+                description="Count the connected initial configurations (docs/spec.md §4) for each n.")
     p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     return p
@@ -62,9 +62,9 @@ def cmd_table(args) -> int:
 
 
 def _table_parser() -> _Parser:
-    p = _Parser(prog="verify table", description="Show a rule table (SPEC §3).")
+    p = _Parser(prog="verify table", description="Show a rule table (docs/spec.md §3).")
     p.add_argument("--algorithm", default="paper", metavar="paper|FILE",
                    help="'paper' (Algorithm 1, derived in code) or a rule-table JSON file")
     p.add_argument("--json", action="store_true",
-                   help="print the table as one JSON document in the SPEC §3 format, all 64 views")
+                   help="print the table as one JSON document in the docs/spec.md §3 format, all 64 views")
     return p

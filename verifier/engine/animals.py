@@ -1,4 +1,4 @@
-"""Compiled enumeration of the initial configurations (SPEC §4): the site animals of the
+"""Compiled enumeration of the initial configurations (docs/spec.md §4): the site animals of the
 triangular lattice up to translation (fixed polyhexes, OEIS A001207) and their classes
 up to mirror, as one array of cells.
 

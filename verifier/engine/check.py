@@ -68,7 +68,7 @@ def _epoch_starts(lay, elay, keys):
 
 
 def initial_keys(model, tables, lay, n: int, multiplicity: bool) -> np.ndarray:
-    """The keys of every initial configuration of ``n`` robots (SPEC §4), in the order of
+    """The keys of every initial configuration of ``n`` robots (docs/spec.md §4), in the order of
     ``model.initial_states``; possibly with repeats, which the search drops."""
     if not multiplicity and not model.frames_explicit:
         return _keys_of_cells(lay.array, animal_cells(n, tables.mirror), tables.mirror)

@@ -1,4 +1,4 @@
-"""States as fixed-width integer keys (SPEC §4: robot multisets up to translation, and mirror).
+"""States as fixed-width integer keys (docs/spec.md §4: robot multisets up to translation, and mirror).
 
 A state of ``n`` robots is translated so that its lowest layer's leftmost vertex
 is ``(0, 0)`` (the anchor of :func:`verifier.grid.normalise`); each robot becomes

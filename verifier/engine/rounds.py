@@ -15,7 +15,7 @@ states and edges alike:
   not-yet-activated robots of a vertex move first, idle robots are activated for
   free, and a round that activates everybody ends the epoch (flags cleared).
 
-The checks of SPEC §7 that one state or one round decides are evaluated here,
+The checks of docs/spec.md §7 that one state or one round decides are evaluated here,
 from the same definitions as :mod:`verifier.properties` (each flag below names
 the lemma): the state's flags, and for the step properties the first round
 (edge ordinal) that breaks each.
@@ -33,8 +33,8 @@ __all__ = ["SSYNC", "FSYNC", "EPOCHS", "FLAG_NAMES", "STEP_NAMES", "scratch", "M
 SSYNC, FSYNC, EPOCHS = 0, 1, 2
 
 # State flags (uint16 per state).
-EXPANDED = 1        # connected (SPEC §7: only such states are expanded); epochs: not gathered
-GATHERED = 2        # all robots on one vertex (SPEC §6)
+EXPANDED = 1        # connected (docs/spec.md §7: only such states are expanded); epochs: not gathered
+GATHERED = 2        # all robots on one vertex (docs/spec.md §6)
 DEADLOCK = 4        # P3 (Theorem 2): not gathered and no robot moves
 GATHERED_MOVES = 8  # P3: a robot moves away from a gathered configuration
 NO_DESCENT = 16     # L2 (Lemma 2): a move goes up, or a robot on H_t does not go down
@@ -101,7 +101,7 @@ def _views(lay, ng, gc, gh, occ, views, stack_c, stack_h):
             if occ[(gh[g] + _DH[d] + 2) * width + gc[g] + _DC[d] + base]:
                 v |= 1 << d
         views[g] = v
-    # Connectivity of the visibility graph over distinct vertices (SPEC §4), marks = 2.
+    # Connectivity of the visibility graph over distinct vertices (docs/spec.md §4), marks = 2.
     vertices = 0
     for g in range(ng):
         if g == 0 or gc[g] != gc[g - 1] or gh[g] != gh[g - 1]:
