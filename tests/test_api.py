@@ -23,7 +23,11 @@ SE_STAYS = EXAMPLES / "se-stays.json"
 
 
 def _no_timings(doc: dict) -> dict:
-    for row in doc["per_n"]:
+    """The document without its timings, and without the command line (a CLI run records
+    it, an API call does not)."""
+    for key in ("started_utc", "command_line"):
+        doc.get("provenance", {}).pop(key, None)
+    for row in doc.get("per_n", ()):
         row.pop("seconds")
     if doc.get("epochs"):
         doc["epochs"].pop("plots", None)
@@ -157,7 +161,7 @@ def test_check_limits_and_incomplete_runs(capsys):
     assert _cli(capsys, "--max-robots", "20")[2] == f"error: {exc.value}\n"
     result = verifier.check("paper", max_robots=6, max_states=100)
     assert result.status == "incomplete" and "limit reached at n = 5" in result.summary_line
-    assert all(p.status == "not checked" for p in result.properties.values())
+    assert all(p.status == "holds for n <= 4" and p.holds_up_to == 4 for p in result.properties.values())
 
 
 def test_check_accepts_a_subset_of_properties_in_any_order():
@@ -286,7 +290,7 @@ def test_prove_study(tmp_path, capsys):
     assert proof.statuses["P1e"] == "violated" and proof.traces["P1e"].replay().endswith("violated as claimed")
     code, out, _ = _cli(capsys, "prove", "--agreement", "direction-only", "--report-dir", str(tmp_path))
     assert code == 1 and out == proof.text(str(tmp_path)) + "\n"
-    assert json.loads((tmp_path / "prove.json").read_text()) == proof.to_json()
+    assert _no_timings(json.loads((tmp_path / "prove.json").read_text())) == _no_timings(proof.to_json())
     assert (tmp_path / proof.to_json()["properties"]["P1e"]["trace"]).exists()
     with pytest.raises(InputError, match="no cutoff arguments under async"):
         verifier.prove("paper", scheduler="async")

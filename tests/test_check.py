@@ -2,11 +2,11 @@
 traces, reports are deterministic, and the CLI keeps its contract (docs/spec.md §7-§9)."""
 
 import json
-import re
 from pathlib import Path
 
 import pytest
 
+from masks import markdown_without_timings, without_timings
 from verifier.check import run
 from verifier.cli import main
 from verifier.explore import explore
@@ -103,8 +103,7 @@ def test_reports_are_deterministic_apart_from_timings(tmp_path):
         d = tmp_path / f"r{k}"
         main(["--max-robots", "4", "--algorithm", table, "--report-dir", str(d), "--quiet"])
         docs.append(d)
-    strip = lambda text: re.sub(r'("seconds": )[0-9.]+', r"\1T", text)
-    strip_md = lambda text: re.sub(r"\| [0-9.]+ \|\n", "| T |\n", text)
+    strip, strip_md = without_timings, markdown_without_timings
     a, b = docs
     for plot in ("epochs.png", "epochs.svg", "epochs-distribution.png", "epochs-distribution.svg"):
         assert (a / plot).read_bytes() == (b / plot).read_bytes()
@@ -113,7 +112,7 @@ def test_reports_are_deterministic_apart_from_timings(tmp_path):
     names = sorted(p.name for p in (a / "traces").iterdir())
     assert names and names == sorted(p.name for p in (b / "traces").iterdir())
     for name in names:
-        assert (a / "traces" / name).read_bytes() == (b / "traces" / name).read_bytes()
+        assert _trace_bytes(a / "traces" / name) == _trace_bytes(b / "traces" / name)
 
 
 def test_epochs_not_checked_when_p3_fails(tmp_path, capsys):
@@ -193,7 +192,12 @@ def test_livelock_trace_is_a_fair_lasso():
 
 
 def _without_timings(path):
-    return re.sub(r'("seconds": )[0-9.]+', r"\1T", path.read_text())
+    return without_timings(path.read_text())
+
+
+def _trace_bytes(path):
+    """A trace file's bytes; a trace document's with its timing field masked."""
+    return without_timings(path.read_text()).encode() if path.suffix == ".json" else path.read_bytes()
 
 
 def test_jobs_do_not_change_results(tmp_path):
@@ -203,7 +207,7 @@ def test_jobs_do_not_change_results(tmp_path):
               "--report-dir", str(tmp_path / jobs), "--quiet"])
     assert _without_timings(tmp_path / "1" / "summary.json") == _without_timings(tmp_path / "2" / "summary.json")
     for name in sorted(p.name for p in (tmp_path / "1" / "traces").iterdir()):
-        assert (tmp_path / "1" / "traces" / name).read_bytes() == (tmp_path / "2" / "traces" / name).read_bytes()
+        assert _trace_bytes(tmp_path / "1" / "traces" / name) == _trace_bytes(tmp_path / "2" / "traces" / name)
     doc = json.loads((tmp_path / "1" / "summary.json").read_text())
     assert doc["per_n"][-1]["batches"] == 5 and doc["properties"]["L2"]["status"] == "violated"
 

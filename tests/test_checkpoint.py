@@ -13,6 +13,7 @@ import pytest
 
 import verifier.batches
 import verifier.check
+from masks import without_timings
 from verifier.check import BatchResult, Checkpoint, RunSpec, Violation, check_batch, property_rows, run
 from verifier.checkpoint import FORMAT, CheckpointStore
 from verifier.cli import main
@@ -209,7 +210,7 @@ def test_pickles_in_the_folder_are_never_loaded(tmp_path, monkeypatch):
 # ---------------------------------------------------------------- the CLI
 
 def _without_timings(path: Path) -> str:
-    return re.sub(r'("seconds": )[0-9.]+', r"\1T", path.read_text())
+    return without_timings(path.read_text())
 
 
 @pytest.mark.parametrize("batching", [["--batch-size", "20"], ["--engine", "python", "--batch-size", "20"], []],
@@ -234,7 +235,7 @@ def test_a_rerun_from_the_checkpoint_gives_the_same_summary(tmp_path, capsys, mo
     names = sorted(p.name for p in (first / "traces").iterdir())
     assert names == sorted(p.name for p in (again / "traces").iterdir())
     for name in names:
-        assert (first / "traces" / name).read_bytes() == (again / "traces" / name).read_bytes()
+        assert _without_timings(first / "traces" / name) == _without_timings(again / "traces" / name)
     assert capsys.readouterr().err == ""
 
 

@@ -8,7 +8,6 @@ recovered from or end the run incomplete, never "holds".
 
 import json
 import os
-import re
 import shutil
 import signal
 import subprocess
@@ -17,6 +16,7 @@ import time
 
 import pytest
 
+from masks import without_timings
 from verifier.batches import MODELS, RunSpec
 from verifier.check import run
 from verifier.cli import main
@@ -44,7 +44,7 @@ def _document(result) -> str:
     doc = summary_document(result)
     doc["witness"] = result.witness
     doc["traces"] = {p: v.trace for p, v in result.violations.items()}
-    return re.sub(r'"seconds": [0-9.]+', '"seconds": T', json.dumps(doc, sort_keys=True))
+    return without_timings(json.dumps(doc, sort_keys=True))
 
 
 def _graphs(table, scheduler, n, multiplicity=False):
@@ -147,11 +147,10 @@ def test_the_cli_on_a_local_cluster_stores_each_state_once(tmp_path, capsys):
     doc = json.loads(out)
     assert all(r["states_stored"] == r["states"] for r in doc["per_n"])
     assert "states owned" in err
-    strip = lambda p: re.sub(r'("seconds": )[0-9.]+', r"\1T", p.read_text())
+    strip = lambda p: without_timings(p.read_text())
     assert strip(tmp_path / "one" / "summary.json") == strip(tmp_path / "cluster" / "summary.json")
     for name in sorted(p.name for p in (tmp_path / "one" / "traces").iterdir()):
-        assert (tmp_path / "one" / "traces" / name).read_bytes() == \
-            (tmp_path / "cluster" / "traces" / name).read_bytes(), name
+        assert strip(tmp_path / "one" / "traces" / name) == strip(tmp_path / "cluster" / "traces" / name), name
 
 
 def _kill_one_worker(client, at_level, killed):
@@ -230,7 +229,7 @@ def test_a_tcp_cluster_of_command_line_workers_gives_the_same_reports(tmp_path, 
                      "--quiet"]) == 0
         err = capsys.readouterr().err
         assert err.count("tcp://") >= 2  # the balance: both workers owned states
-        strip = lambda p: re.sub(r'("seconds": )[0-9.]+', r"\1T", p.read_text())
+        strip = lambda p: without_timings(p.read_text())
         assert strip(tmp_path / "one" / "summary.json") == strip(tmp_path / "tcp" / "summary.json")
     finally:
         for proc in reversed(procs):

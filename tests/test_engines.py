@@ -7,13 +7,13 @@ property's first violating n.
 """
 
 import json
-import re
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
 from reference import REFERENCE_PROPERTIES, agrees, reference_first_violations
+from masks import without_timings
 from verifier.check import run
 from verifier.engine.check import _epoch_starts, initial_keys
 from verifier.engine.keys import decode_key, encode_groups, layout
@@ -38,7 +38,7 @@ def _document(result) -> str:
     doc = summary_document(result)
     doc["witness"] = result.witness
     doc["traces"] = {p: v.trace for p, v in result.violations.items()}
-    return re.sub(r'"seconds": [0-9.]+', '"seconds": T', json.dumps(doc, sort_keys=True))
+    return without_timings(json.dumps(doc, sort_keys=True))
 
 
 def assert_same_run(table, max_robots, **options):

@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Callable, Iterable, NamedTuple
 
 from .errors import InputError
+from .provenance import provenance, started_now
 from .rules import RuleTable
 
 __all__ = ["check", "Result", "PropertyResult", "Trace", "mutants", "MutantsResult", "impossibility",
@@ -122,8 +123,14 @@ class Trace:
         """The trace document (a copy)."""
         return copy.deepcopy(self._doc)
 
-    def replay(self) -> str:
+    def replay(self, table=None) -> str:
         """Re-execute the trace with the independent simulator (:mod:`verifier.replay`).
+
+        Parameters
+        ----------
+        table : {"paper"}, path, dict or RuleTable, optional
+            Replay with this rule table instead of the one the trace records
+            (:meth:`digest_warnings` says whether they differ).
 
         Returns
         -------
@@ -136,7 +143,13 @@ class Trace:
             A step is not legal, or the claimed violation does not occur.
         """
         from .replay import replay
-        return replay(self._doc)
+        return replay(self._doc, None if table is None else RuleTable.resolve(table))
+
+    def digest_warnings(self, table=None) -> list[str]:
+        """Whether the trace was edited since it was written, or (given ``table``) recorded
+        with another rule table: one sentence per finding, none if all digests agree."""
+        from .provenance import digest_warnings
+        return digest_warnings(self._doc, None if table is None else RuleTable.resolve(table))
 
     def svg(self, animated: bool = False) -> str:
         """Every step side by side as SVG, or with ``animated`` one after another (SMIL)."""
@@ -175,10 +188,12 @@ class Trace:
 class PropertyResult(NamedTuple):
     """One property of a run (a row of ``verify``'s property table).
 
-    ``status`` is ``holds``, ``violated`` or ``not checked`` (``reason`` says why);
+    ``status`` is ``holds``, ``violated``, ``holds for n <= K`` (the search stopped early
+    after settling n <= K) or ``not checked`` (``reason`` says why);
     ``first_violation_n`` the fewest robots that violate it, with ``trace`` a shortest
     counterexample there; ``every_n`` what the cutoff arguments of :func:`prove` say for
-    every n (``proven``, ``violated``, ``inconclusive`` or ``bounded``).
+    every n (``proven``, ``violated``, ``inconclusive`` or ``bounded``); ``holds_up_to``
+    the largest n up to which it holds for every swarm (``None`` if not checked).
     """
 
     id: str
@@ -189,6 +204,7 @@ class PropertyResult(NamedTuple):
     reason: str | None
     every_n: str
     trace: Trace | None
+    holds_up_to: int | None = None
 
 
 class Result:
@@ -196,7 +212,7 @@ class Result:
 
     ``status`` is ``holds`` (every checked property holds over the complete search),
     ``violated`` (some property fails; see :attr:`properties`) or ``incomplete``
-    (interrupted or a limit reached: nothing is claimed to hold).
+    (interrupted or a limit reached: each property then says up to which n it holds).
     """
 
     def __init__(self, run):
@@ -219,7 +235,8 @@ class Result:
         """Property id -> :class:`PropertyResult`, in the order of docs/spec.md §7."""
         violations = self._run.violations
         return {pid: PropertyResult(pid, p["lemma"], p["status"], p["first_violation_n"], p["kind"], p["reason"],
-                                    p["every_n"], Trace(violations[pid].trace) if pid in violations else None)
+                                    p["every_n"], Trace(violations[pid].trace) if pid in violations else None,
+                                    p["holds_up_to"])
                 for pid, p in self.to_json()["properties"].items()}
 
     @property
@@ -244,6 +261,12 @@ class Result:
         """The last line ``verify`` prints: the verdict, the counts, what holds for every n."""
         from .report import summary_line
         return summary_line(self._run)
+
+    @property
+    def provenance(self) -> dict:
+        """What the run was made from: the table's SHA-256, versions, command line, start
+        time (docs/spec.md §11)."""
+        return self._run.provenance
 
     @property
     def cluster_stats(self) -> dict[int, list[dict]]:
@@ -610,7 +633,10 @@ def synthesize(family, *, max_robots: int, properties: Iterable[str] = ("P1", "P
     settings = CheckSettings(max_robots, _properties(properties), scheduler, agreement, multiplicity,
                              engine or "compiled")
     report = (lambda s: progress(s.checked, len(s.working), s.clauses)) if progress else None
-    return SynthesisResult(synthesis_document(search(_family(family), settings, limit=limit, progress=report)))
+    started, chosen = started_now(), _family(family)
+    doc = synthesis_document(search(chosen, settings, limit=limit, progress=report))
+    doc["provenance"] = provenance(chosen.base, started)
+    return SynthesisResult(doc)
 
 
 class ProofResult(_Study):
@@ -716,5 +742,11 @@ def prove(table="paper", *, scheduler: str = "ssync", agreement: str = "one-axis
     if scheduler == "async":
         raise InputError("verify prove: no cutoff arguments under async (a robot may move on a stale view); "
                          "use --scheduler ssync or fsync")
+    started = started_now()
     verdicts = judge(rules, scheduler=scheduler, agreement=agreement, multiplicity=multiplicity)
-    return ProofResult(_proof_document(rules, verdicts, scheduler, agreement, multiplicity), verdicts)
+    doc = _proof_document(rules, verdicts, scheduler, agreement, multiplicity)
+    doc["provenance"] = provenance(rules, started)
+    for v in verdicts.values():
+        if v.trace:
+            v.trace["provenance"] = dict(doc["provenance"])
+    return ProofResult(doc, verdicts)

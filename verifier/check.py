@@ -32,6 +32,7 @@ from .batches import (
 from .errors import WorkerLost
 from .explore import Limits, SearchLimit
 from .properties import PROPERTIES, PROPERTY_IDS
+from .provenance import provenance, started_now
 from .rules import RuleTable
 from .scans import InternalError, Violation
 
@@ -62,6 +63,18 @@ class RunResult:
     witness: dict | None = None
     #: With a partitioned cluster run: n -> per worker, states owned, bytes sent and received.
     cluster_stats: dict[int, list[dict]] = field(default_factory=dict)
+    #: When the run started (UTC, docs/spec.md §11; a timing field).
+    started_utc: str = ""
+
+    @property
+    def finished_n(self) -> int:
+        """The largest n whose search finished (0 if none did)."""
+        return self.per_n[-1]["n"] if self.per_n else 0
+
+    @property
+    def provenance(self) -> dict:
+        """What the run was made from (:func:`verifier.provenance.provenance`)."""
+        return provenance(self.table, self.started_utc)
 
     @property
     def status(self) -> str:
@@ -102,7 +115,7 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
         if checkpoint else None
     result = RunResult(table, model.scheduler, agreement, multiplicity, max_robots, tuple(properties),
                        mirror_reduced=model.mirror, frames_explicit=model.frames_explicit,
-                       not_applicable=dict(model.not_applicable))
+                       not_applicable=dict(model.not_applicable), started_utc=started_now())
     searcher = None
     if one_graph and cluster is not None:
         from .cluster import ClusterSearch
@@ -153,7 +166,19 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
         result.incomplete = f"interrupted at n = {n}"
     except WorkerLost as exc:
         result.incomplete = str(exc)
+    _record_provenance(result)
     return result
+
+
+def _record_provenance(result: RunResult) -> None:
+    """Every trace of the run records where it came from (docs/spec.md §8, §11)."""
+    if not result.violations and not result.witness:
+        return
+    origin = result.provenance
+    for v in result.violations.values():
+        v.trace["provenance"] = dict(origin)
+    if result.witness:
+        result.witness["provenance"] = dict(origin)
 
 
 def _settled(result: RunResult) -> bool:
@@ -165,10 +190,20 @@ def _settled(result: RunResult) -> bool:
 
 
 def property_rows(result: RunResult) -> list[dict]:
-    """One row per property: status, first violating n and kind."""
+    """One row per property: status, first violating n, kind, and ``holds_up_to``.
+
+    ``holds_up_to`` is the largest n for which the property holds for every swarm of up
+    to n robots: ``max_robots`` when it holds over a complete search, the n before its
+    first violation when violated (n ascends, so every smaller n was searched whole),
+    and the largest finished n when the search stopped early. A search that stopped
+    early (interrupted, capped, or a study's ``stop_at_first``) keeps what it settled:
+    such a property reads ``holds for n <= K`` (K >= 1), or ``not checked`` if no n
+    finished.
+    """
     rows = []
     for p in PROPERTIES:
         v = result.violations.get(p.id)
+        up_to = None
         if p.id not in result.checked:
             status, reason = "not checked", "not selected with --properties"
         elif p.id in result.not_applicable:
@@ -176,13 +211,19 @@ def property_rows(result: RunResult) -> list[dict]:
         elif p.id == "P4" and v is None and result.epochs_unavailable:
             status, reason = "not checked", result.epochs_unavailable
         elif v is not None:
-            status, reason = "violated", v.description
+            status, reason, up_to = "violated", v.description, v.n - 1
+        elif result.finished_n < result.max_robots and result.finished_n:
+            # Interrupted, capped, or stopped once the verdict was settled (studies).
+            up_to = result.finished_n
+            why = f"search incomplete ({result.incomplete})" if result.incomplete else \
+                f"search stopped after n = {up_to}"
+            status, reason = f"holds for n <= {up_to}", why
         elif result.incomplete:
             status, reason = "not checked", f"search incomplete ({result.incomplete})"
         else:
-            status, reason = "holds", ""
+            status, reason, up_to = "holds", "", result.max_robots
         rows.append({"id": p.id, "lemma": p.lemma, "title": p.title, "status": status,
                      "first_violation_n": v.n if v else None, "kind": v.kind if v else None,
-                     "reason": reason})
+                     "reason": reason, "holds_up_to": up_to})
     return rows
 

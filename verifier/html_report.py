@@ -5,6 +5,7 @@ counterexample, and the worst-case witness."""
 
 from __future__ import annotations
 
+import json
 import re
 from html import escape
 from pathlib import Path
@@ -21,7 +22,7 @@ table { border-collapse: collapse; margin: 0.5em 0; font-size: 0.9em; }
 td, th { border: 1px solid #ccc; padding: 3px 8px; text-align: left; vertical-align: top; }
 th { background: #f4f4f4; }
 .holds { color: #1e7b34; font-weight: bold; } .violated { color: #c0392b; font-weight: bold; }
-.incomplete, .not-checked { color: #8a6d00; }
+.incomplete, .not-checked, .partial { color: #8a6d00; }
 .status { font-size: 1.2em; padding: 0.5em; border: 2px solid; display: inline-block; }
 .picture { overflow-x: auto; border: 1px solid #eee; padding: 4px; }
 code { background: #f4f4f4; padding: 0 3px; }
@@ -29,7 +30,23 @@ code { background: #f4f4f4; padding: 0 3px; }
 
 
 def _status(text: str) -> str:
-    return f'<span class="{escape(text.replace(" ", "-"))}">{escape(text)}</span>'
+    css = "partial" if text.startswith("holds for") else text.replace(" ", "-")
+    return f'<span class="{escape(css)}">{escape(text)}</span>'
+
+
+def _provenance_section(doc: dict) -> str:
+    """What the run was made from (docs/spec.md §11): versions, command, digest, the table."""
+    prov = doc["provenance"]
+    command = " ".join(prov["command_line"]) if prov["command_line"] is not None else "(Python API)"
+    rows = [("rule table", f"<code>{escape(doc['algorithm'])}</code>, SHA-256 <code>{escape(prov['table_sha256'])}</code>"),
+            ("tool", f"verifier {escape(prov['version'])}"),
+            ("command line", f"<code>{escape(command)}</code>"),
+            ("libraries", f"Python {escape(prov['python'])}, numpy {escape(prov['numpy'])}, "
+                          f"numba {escape(prov['numba'])}"),
+            ("started (UTC)", escape(prov["started_utc"]))]
+    table = json.dumps(doc["table"], indent=1)
+    return ("<h2>Provenance</h2>" + _table(("what", "value"), rows)
+            + f"<details><summary>the rule table checked (docs/spec.md §3)</summary><pre>{escape(table)}</pre></details>")
 
 
 def _table(headers, rows) -> str:
@@ -130,6 +147,7 @@ def index_html(doc: dict, violations: dict, witness: dict | None, directory: Pat
         parts.append("<h2>Worst-case witness schedule</h2>")
         links = f'<a href="{escape(epochs["witness"])}">{escape(epochs["witness"])}</a>'
         parts.append(_trace_section(witness, links))
+    parts.append(_provenance_section(doc))
     parts.append("</body></html>")
     return "\n".join(parts) + "\n"
 

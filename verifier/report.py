@@ -12,6 +12,7 @@ from .draw import animated_svg, trace_svg
 from .epochs import bounds
 from .html_report import index_html
 from .locality import every_n, every_n_line
+from .rules import table_document
 from .trace import trace_text
 
 __all__ = ["summary_document", "write_reports", "terminal_text", "summary_line", "write_trace"]
@@ -48,10 +49,12 @@ def summary_document(result: RunResult) -> dict:
             "kind": row["kind"],
             "reason": row["reason"] or None,
             "every_n": statuses[row["id"]],
+            "holds_up_to": row["holds_up_to"],
         }
     return {
         "status": result.status,
         "algorithm": result.table.name,
+        "table": table_document(result.table),
         "scheduler": result.scheduler,
         "agreement": result.agreement,
         "multiplicity": result.multiplicity,
@@ -64,6 +67,7 @@ def summary_document(result: RunResult) -> dict:
         "epochs": _epochs_section(result),
         "every_n": statuses,
         "summary_line": summary_line(result),
+        "provenance": result.provenance,
     }
 
 
@@ -117,7 +121,7 @@ def _property_table_rows(doc: dict) -> list[tuple]:
     for pid, p in doc["properties"].items():
         rows.append((pid, p["lemma"], p["status"] + (f" ({p['kind']})" if p["kind"] else ""),
                      "-" if p["first_violation_n"] is None else str(p["first_violation_n"]),
-                     p["every_n"], p["trace"] or (p["reason"] or "-")))
+                     p["every_n"], p["trace"] or ("-" if p["status"].startswith("holds") else p["reason"] or "-")))
     return rows
 
 
@@ -145,7 +149,12 @@ def markdown(result: RunResult, doc: dict) -> str:
         lines += ["| " + " | ".join(map(str, row)) + " |" for row in epochs]
         plots = doc["epochs"].get("plots") or []
         lines += [""] + [f"![{name}]({name})" for name in plots if name.endswith(".png")]
-    lines += ["", summary_line(result), ""]
+    prov = doc["provenance"]
+    command = " ".join(prov["command_line"]) if prov["command_line"] is not None else "(Python API)"
+    lines += ["", summary_line(result), "",
+              f"Provenance: verifier {prov['version']}; `{command}`; rule table {result.table.name!r}, "
+              f"SHA-256 `{prov['table_sha256']}` (in summary.json); Python {prov['python']}, "
+              f"numpy {prov['numpy']}, numba {prov['numba']}; started {prov['started_utc']} UTC.", ""]
     return "\n".join(lines)
 
 
@@ -180,8 +189,12 @@ def _verdict(result: RunResult) -> str:
     counts = f"{states} distinct states, {transitions} transitions"
     if result.status == "violated":
         first = ", ".join(f"{p} at n = {v.n}" for p, v in result.violations.items())
+        stopped = f"; search incomplete ({result.incomplete})" if result.incomplete else ""
         return (f"Result: violated. {len(result.violations)} of the checked properties violated ({first}); "
-                f"searched n <= {done}, {counts}{tail}.")
+                f"searched n <= {done}, {counts}{stopped}{tail}.")
+    if result.status == "incomplete" and done:
+        return (f"Result: incomplete. {result.incomplete}; every checked property holds for every swarm of "
+                f"n <= {done} robots ({counts}), nothing is claimed beyond{tail}.")
     if result.status == "incomplete":
         return f"Result: incomplete. {result.incomplete}; nothing is claimed to hold; {counts}{tail}."
     return (f"Result: holds. Every checked property holds for every swarm of n <= {result.max_robots} "

@@ -11,8 +11,9 @@ from __future__ import annotations
 import sys
 
 from ..errors import ExitCode, InputError, SearchIncomplete
+from ..provenance import COMMAND_LINE
 from .check import _check_parser, cmd_check
-from .common import EXIT_CODES_HELP, _trace_parser
+from .common import EXIT_CODES_HELP
 from .graph import _graph_parser, cmd_graph
 from .info import _enumerate_parser, _table_parser, cmd_enumerate, cmd_table
 from .studies import (
@@ -25,7 +26,7 @@ from .studies import (
 )
 from .proofs import _prove_parser, cmd_prove
 from .synthesis import _synthesize_parser, cmd_synthesize
-from .traces import _show_parser, cmd_replay, cmd_show
+from .traces import _replay_parser, _show_parser, cmd_replay, cmd_show
 
 __all__ = ["main"]
 
@@ -33,8 +34,7 @@ __all__ = ["main"]
 SUBCOMMANDS = {
     "enumerate": (_enumerate_parser, cmd_enumerate),
     "table": (_table_parser, cmd_table),
-    "replay": (lambda: _trace_parser("replay", "Re-execute a trace with the simple simulator; "
-                                     "exit 0 only if it is legal and shows its violation."), cmd_replay),
+    "replay": (_replay_parser, cmd_replay),
     "show": (_show_parser, cmd_show),
     "mutants": (_mutants_parser, cmd_mutants),
     "impossibility": (_impossibility_parser, cmd_impossibility),
@@ -66,6 +66,15 @@ def _top_help() -> str:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``verify``; returns the exit status (docs/spec.md §9)."""
     argv = sys.argv[1:] if argv is None else list(argv)
+    # Reports record the command that made them (docs/spec.md §11).
+    token = COMMAND_LINE.set(("verify", *argv))
+    try:
+        return _run(argv)
+    finally:
+        COMMAND_LINE.reset(token)
+
+
+def _run(argv: list[str]) -> int:
     try:
         if not argv or argv[0] in ("-h", "--help"):
             print(_top_help())

@@ -2,17 +2,21 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
-from .. import ReplayError, Trace
+from .. import ReplayError, RuleTable, Trace
 from ..errors import ExitCode, InputError
 from .common import _Parser, _trace_parser
 
 
 def cmd_replay(args) -> int:
     trace = Trace.load(args.trace)
+    table = RuleTable.resolve(args.algorithm) if args.algorithm else None
+    for warning in trace.digest_warnings(table):
+        print(f"warning: {args.trace}: {warning}", file=sys.stderr)
     try:
-        print(trace.replay())
+        print(trace.replay(table))
     except ReplayError as exc:
         print(f"replay failed: {args.trace}: {exc}")
         return ExitCode.VIOLATED
@@ -41,4 +45,13 @@ def _show_parser() -> _Parser:
     p.add_argument("--svg", metavar="OUT.svg", help="write the steps side by side as SVG")
     p.add_argument("--animated", action="store_true", help="with --svg: one step after another, looping")
     p.add_argument("--html", metavar="OUT.html", help="write a self-contained page for the trace")
+    return p
+
+
+def _replay_parser() -> _Parser:
+    p = _trace_parser("replay", "Re-execute a trace with the simple simulator; exit 0 only if it is legal "
+                                "and shows its violation.")
+    p.add_argument("--algorithm", metavar="paper|FILE.json", default=None,
+                   help="replay with this rule table instead of the trace's own (default: the trace's); "
+                        "warns when its SHA-256 differs from the one the trace recorded")
     return p
