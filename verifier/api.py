@@ -462,7 +462,7 @@ class ImpossibilityResult(_Study):
         return self._doc["theorem_1_confirmed"]
 
     def text(self) -> str:
-        """What ``verify impossibility`` prints: the counts and the working one-axis tables."""
+        """What ``verify impossibility`` prints: the counts and the first few one-axis tables that gather."""
         from .grid import MOVE_NAMES, parse_view_key
         from .picture import LEGEND, side_by_side, view_picture
         doc = self._doc
@@ -471,7 +471,8 @@ class ImpossibilityResult(_Study):
         lines += [f"  {level:<15} {doc['working'][level]:>7} tables gather in every case"
                   for level in ("direction-only", "one-axis", "two-axis")]
         shown = [e for e in doc["examples"] if e["agreement"] == "one-axis" and e["works"]]
-        lines += ["", f"{len(shown)} working one-axis tables ({LEGEND}):"]
+        lines += ["", f"The first {len(shown)} of the {doc['working']['one-axis']} one-axis tables that gather "
+                      f"({LEGEND}):"]
         for e in shown:
             blocks = [view_picture(parse_view_key(k), MOVE_NAMES.index(m)) for k, m in e["table"].items()]
             lines += ["", *side_by_side(blocks, per_row=6)]

@@ -79,7 +79,9 @@ def run_case(tables: np.ndarray, frame_a: str, frame_b: str, start: int) -> np.n
 
 
 def impossibility(examples_per_level: int = 3) -> dict:
-    """Count the working tables of each agreement level, with witnesses of failure."""
+    """Count the working tables of each agreement level; the examples are, per level, the
+    first ``examples_per_level`` failing tables (with the case that fails each) and the
+    first ``examples_per_level`` working ones."""
     tables = all_tables()
     working, examples = {}, []
     for level in ("direction-only", "one-axis", "two-axis"):
