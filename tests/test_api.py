@@ -128,7 +128,8 @@ def test_the_cli_prints_the_api_result(broken, tmp_path, capsys):
     assert _no_timings(json.loads(out)) == _no_timings(broken.to_json())
     code, out, _ = _cli(capsys, "--max-robots", "3", "--algorithm", str(SE_STAYS), "--report-dir", str(tmp_path))
     strip = lambda text: re.sub(r"\d+\.\d{3}", "T", text)
-    assert strip(out) == strip(broken.text(str(tmp_path)) + "\n") and f"{tmp_path}/traces/P3-n2.json" in out
+    assert strip(out) == strip(broken.text(str(tmp_path)) + f"\nreport: {tmp_path}/index.html\n")
+    assert f"{tmp_path}/traces/P3-n2.json" in out
     code, out, _ = _cli(capsys, "--max-robots", "3", "--algorithm", str(SE_STAYS), "--quiet",
                         "--report-dir", str(tmp_path))
     assert out == broken.summary_line + "\n"
@@ -285,7 +286,7 @@ def test_prove_study(tmp_path, capsys):
     proof = verifier.prove("paper", agreement="direction-only")
     assert proof.statuses["P1e"] == "violated" and proof.traces["P1e"].replay().endswith("violated as claimed")
     code, out, _ = _cli(capsys, "prove", "--agreement", "direction-only", "--report-dir", str(tmp_path))
-    assert code == 1 and out == proof.text(str(tmp_path)) + "\n"
+    assert code == 1 and out == proof.text(str(tmp_path)) + f"\nreport: {tmp_path}/prove.json\n"
     assert json.loads((tmp_path / "prove.json").read_text()) == proof.to_json()
     assert (tmp_path / proof.to_json()["properties"]["P1e"]["trace"]).exists()
     with pytest.raises(InputError, match="no cutoff arguments under async"):
@@ -307,7 +308,8 @@ def test_synthesize_study(tmp_path, capsys):
     family.write_text(json.dumps(SMALL_FAMILY))
     code, out, _ = _cli(capsys, "synthesize", "--family", str(family), "--max-robots", "3",
                         "--report-dir", str(tmp_path))
-    assert code == 0 and re.sub(r"\d+\.\d s", "T s", out) == re.sub(r"\d+\.\d s", "T s", found.text(str(tmp_path)) + "\n")
+    expected = found.text(str(tmp_path)) + f"\nreport: {tmp_path}/synthesis.html\n"
+    assert code == 0 and re.sub(r"\d+\.\d s", "T s", out) == re.sub(r"\d+\.\d s", "T s", expected)
     for table in found.tables:
         assert verifier.RuleTable.from_json(tmp_path / "synthesized" / f"{table.name}.json") == table
 

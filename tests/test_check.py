@@ -65,7 +65,8 @@ def test_broken_table_exits_1_with_replayable_traces(tmp_path, capsys):
     reports = tmp_path / "reports"
     assert main(["--max-robots", "4", "--algorithm", table, "--report-dir", str(reports)]) == 1
     out = capsys.readouterr().out
-    assert out.strip().splitlines()[-1].startswith("Result: violated.")
+    assert out.strip().splitlines()[-2].startswith("Result: violated.")
+    assert out.strip().splitlines()[-1] == f"report: {reports}/index.html"
     doc = json.loads((reports / "summary.json").read_text())
     assert doc["properties"]["P3"]["status"] == "violated" and doc["properties"]["P3"]["first_violation_n"] == 2
     for p in doc["properties"].values():

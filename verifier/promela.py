@@ -11,20 +11,40 @@ exported: a frame per robot would be one more nondeterministic choice.
 
 from __future__ import annotations
 
+import re
+
 from .grid import OFFSETS
 from .rules import RuleTable
 
 __all__ = ["promela_model", "parse_configuration"]
 
 
+#: How a configuration is written, for the messages of :func:`parse_configuration`.
+CONFIGURATION_SYNTAX = "c,h pairs with c + h even, each optionally c,h,count, such as 0,0;0,2;1,1"
+
+
 def parse_configuration(text: str) -> list[tuple[int, int]]:
-    """``"c,h;c,h,k;..."``: vertices (doubled coordinates), optionally with a robot count."""
+    """``"c,h;c,h,k;..."``: vertices (doubled coordinates), optionally with a robot count.
+
+    Raises
+    ------
+    ValueError
+        One line naming the entry that is not so written.
+    """
     robots = []
     for part in text.split(";"):
-        fields = [int(x) for x in part.split(",")]
-        if len(fields) not in (2, 3) or (fields[0] + fields[1]) % 2:
-            raise ValueError(f"{part!r} is not 'c,h' or 'c,h,count' with c + h even")
-        robots += [(fields[0], fields[1])] * (fields[2] if len(fields) == 3 else 1)
+        fields = part.split(",")
+        if len(fields) not in (2, 3):
+            raise ValueError(f"{part!r} is not c,h or c,h,count (expected {CONFIGURATION_SYNTAX})")
+        for field in fields:
+            if not re.fullmatch(r"\s*-?[0-9]+\s*", field):
+                raise ValueError(f"{field.strip()!r} is not a whole number (expected {CONFIGURATION_SYNTAX})")
+        c, h, *count = map(int, fields)
+        if (c + h) % 2:
+            raise ValueError(f"{part!r}: c + h is odd (expected {CONFIGURATION_SYNTAX})")
+        if count and count[0] < 1:
+            raise ValueError(f"{part!r}: a vertex holds at least one robot (expected {CONFIGURATION_SYNTAX})")
+        robots += [(c, h)] * (count[0] if count else 1)
     return robots
 
 

@@ -8,11 +8,13 @@ not offer, the library modules) and prints. ``verify --max-robots N`` is
 
 from __future__ import annotations
 
+import importlib.metadata
 import sys
 
+from .. import __version__
 from ..errors import ExitCode, InputError, SearchIncomplete
 from .check import _check_parser, cmd_check
-from .common import EXIT_CODES_HELP, _trace_parser
+from .common import _Parser, _trace_parser
 from .graph import _graph_parser, cmd_graph
 from .info import _enumerate_parser, _table_parser, cmd_enumerate, cmd_table
 from .studies import (
@@ -45,36 +47,51 @@ SUBCOMMANDS = {
 }
 
 
-def _top_help() -> str:
-    return ("usage: verify --max-robots N [options]   check every swarm of up to N robots\n"
-            "       verify COMMAND [options]\n\n"
-            "Exhaustive model checker for robot gathering on the triangular grid.\n\n"
-            "commands:\n"
-            "  enumerate   count initial configurations (verify enumerate --max-robots N)\n"
-            "  table       show a rule table (verify table [--algorithm paper|FILE] [--json])\n"
-            "  replay      re-execute a counterexample trace (verify replay TRACE.json)\n"
-            "  show        print or draw a trace (verify show TRACE.json [--svg OUT.svg] [--html OUT.html])\n"
-            "  mutants     check every single-view mutant (verify mutants --max-robots N)\n"
-            "  impossibility  Theorem 1 over all 7^6 two-robot tables (verify impossibility [--json])\n"
-            "  export-promela a Promela model of one configuration for SPIN (verify export-promela --config ...)\n"
-            "  graph       one start's whole state graph, drawn or as GraphML/DOT (verify graph --config ...)\n"
-            "  synthesize  every table of a family that works up to N (verify synthesize --family no-up --max-robots N)\n"
-            "  prove       the local lemmas for every n, by cutoff arguments (verify prove [--json])\n\n"
-            "Run 'verify --help-check' or 'verify COMMAND --help' for the options.\n\n" + EXIT_CODES_HELP)
+COMMANDS_HELP = """commands (run 'verify COMMAND --help' for a command's options):
+  enumerate   count initial configurations (verify enumerate --max-robots N)
+  table       show a rule table (verify table [--algorithm paper|FILE] [--json])
+  replay      re-execute a counterexample trace (verify replay TRACE.json)
+  show        print or draw a trace (verify show TRACE.json [--svg OUT.svg] [--html OUT.html])
+  mutants     check every single-view mutant (verify mutants --max-robots N)
+  impossibility  Theorem 1 over all 7^6 two-robot tables (verify impossibility [--json])
+  export-promela a Promela model of one configuration for SPIN (verify export-promela --config ...)
+  graph       one start's whole state graph, drawn or as GraphML/DOT (verify graph --config ...)
+  synthesize  every table of a family that works up to N (verify synthesize --family no-up --max-robots N)
+  prove       the local lemmas for every n, by cutoff arguments (verify prove [--json])"""
+
+
+def _version() -> str:
+    """The installed package's version, or the source's when it runs uninstalled."""
+    try:
+        return importlib.metadata.version("verifier")
+    except importlib.metadata.PackageNotFoundError:
+        return __version__
+
+
+def _top_parser() -> _Parser:
+    """``verify --max-robots N``'s parser, whose help also lists the commands (``verify --help``)."""
+    p = _check_parser()
+    p.usage = ("verify --max-robots N [options]   check every swarm of up to N robots\n"
+               "       verify COMMAND [options]")
+    p.epilog = f"{COMMANDS_HELP}\n\n{p.epilog}"
+    p.add_argument("--version", "-V", action="version", version=f"verify {_version()}",
+                   help="print the version and exit")
+    return p
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``verify``; returns the exit status (docs/spec.md §9)."""
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
-        if not argv or argv[0] in ("-h", "--help"):
-            print(_top_help())
+        if not argv or argv[0] in ("-h", "--help", "--help-check"):
+            # --help-check: what --help said before it listed the check's options too.
+            print(_top_parser().format_help(), end="")
             return ExitCode.HOLDS if argv else ExitCode.USAGE
-        if argv[0] == "--help-check":
-            _check_parser().print_help()
+        if argv[0] in ("-V", "--version"):
+            print(f"verify {_version()}")
             return ExitCode.HOLDS
         if argv[0].startswith("-"):
-            return int(cmd_check(_check_parser().parse_args(argv)))
+            return int(cmd_check(_top_parser().parse_args(argv)))
         if argv[0] not in SUBCOMMANDS:
             raise InputError(f"verify: unknown command {argv[0]!r} (try 'verify --help')")
         make_parser, command = SUBCOMMANDS[argv[0]]

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import argparse
 import json
-import os
 import sys
+from pathlib import Path
 
 from tqdm import tqdm
 
@@ -47,6 +46,7 @@ def cmd_check(args) -> int:
         print(result.summary_line)
     else:
         print(result.text(args.report_dir))
+        print(f"report: {Path(args.report_dir) / 'index.html'}")
     if result.cluster_stats:
         from ..cluster import balance_text
         sys.stdout.flush()
@@ -57,19 +57,19 @@ def cmd_check(args) -> int:
 
 def _check_parser() -> _Parser:
     p = _Parser(prog="verify", description="Exhaustively check a gathering algorithm for every "
-                "connected swarm of up to N robots.", epilog=EXIT_CODES_HELP,
-                formatter_class=argparse.RawDescriptionHelpFormatter)
-    _model_options(p, "the rest are 'not checked'",
-                   "compiled (numba kernels, default) or python (the readable reference path); "
+                "connected swarm of up to N robots.", epilog=EXIT_CODES_HELP)
+    _model_options(p, "check only these; the rest are 'not checked'",
+                   "compiled (numba kernels) or python (the readable reference path); "
                    "ASYNC always runs on the python engine")
-    p.add_argument("--report-dir", default="reports", metavar="DIR")
+    p.add_argument("--report-dir", default="reports", metavar="DIR",
+                   help="write index.html, summary.json, summary.md and the traces here")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     p.add_argument("--quiet", action="store_true", help="print only the summary line")
     p.add_argument("--no-symmetry", action="store_true",
                    help="do not reduce states by mirror symmetry (verdicts must not change)")
     p.add_argument("--max-states", type=_positive, default=None, metavar="K",
                    help="stop as incomplete (exit 3) past K distinct states for one n")
-    p.add_argument("--jobs", type=_positive, default=os.cpu_count() or 1, metavar="N",
+    p.add_argument("--jobs", type=_positive, default=None, metavar="N",
                    help="threads of the compiled engine, or processes checking batches with the python "
                         "engine (default: all cores); results do not depend on it")
     p.add_argument("--cluster", metavar="local|tcp://HOST:PORT",

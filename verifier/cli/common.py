@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
+import textwrap
 
 from tqdm import tqdm
 
 from ..batches import ENGINES, MODELS
 from ..errors import InputError
-from ..grid import AGREEMENT_FRAMES
+from ..grid import AGREEMENT_FRAMES, is_connected
+from ..promela import parse_configuration
 from ..properties import PROPERTY_IDS
 
 EXIT_CODES_HELP = """exit status:
@@ -22,52 +25,93 @@ EXIT_CODES_HELP = """exit status:
 MAX_ROBOTS = 31
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """Help that shows each option's default, and keeps laid-out text as written.
+
+    A default is shown unless it is None or False (a flag, or an option whose help says
+    what happens without it); a text with line breaks (an epilog such as the exit codes)
+    is laid out already, one without is wrapped.
+    """
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if not action.option_strings or default in (None, False, argparse.SUPPRESS):
+            return text
+        shown = ",".join(default) if isinstance(default, (tuple, list)) else str(default)
+        # The help is %-formatted by argparse: a default such as 50% must stay literal.
+        return f"{text} (default: {shown.replace('%', '%%')})"
+
+    def _fill_text(self, text, width, indent):
+        if "\n" in text:
+            return "".join(indent + line for line in text.splitlines(keepends=True))
+        return "\n".join(_wrap(text, width, indent))
+
+    def _split_lines(self, text, width):
+        return _wrap(text, width)
+
+
+def _wrap(text: str, width: int, indent: str = "") -> list[str]:
+    """The lines of ``text`` filled to ``width``, broken at spaces only (argparse breaks
+    at hyphens too: two-\\naxis, --max-\\nrobots)."""
+    return textwrap.wrap(" ".join(text.split()), width, initial_indent=indent, subsequent_indent=indent,
+                         break_on_hyphens=False)
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse that reports a usage error as one line (docs/spec.md §9: exit 2, no traceback)."""
+    """argparse that reports a usage error as one line (docs/spec.md §9: exit 2, no traceback)
+    and shows defaults in its help (:class:`_HelpFormatter`)."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
         raise InputError(f"{self.prog}: {message}")
 
 
+def _whole(text: str) -> int:
+    """``text`` as an integer written in decimal digits (``int()`` would also take ``1_000``
+    and surrounding spaces)."""
+    if not re.fullmatch(r"-?[0-9]+", text):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number")
+    return int(text)
+
+
 def _robot_count(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    n = _whole(text)
     if not 1 <= n <= MAX_ROBOTS:
         raise argparse.ArgumentTypeError(f"{n} is outside 1..{MAX_ROBOTS}")
     return n
 
 
 def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    value = _whole(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"{value} is not positive")
     return value
 
 
 def _memory(text: str) -> int:
-    units = {"K": 2**10, "M": 2**20, "G": 2**30}
-    scale = units.get(text[-1:].upper(), 1)
-    digits = text[:-1] if scale > 1 else text
-    try:
-        value = float(digits)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a size such as 16G or 500M") from None
-    if value <= 0:
+    """A size in bytes: digits, optionally with a fraction, and an optional unit K, M or G."""
+    units = {"": 1, "K": 2**10, "M": 2**20, "G": 2**30}
+    # A pattern, not float(): that also takes inf, nan and 1e400.
+    match = re.fullmatch(r"([0-9]+(?:\.[0-9]*)?|\.[0-9]+)([KMG]?)", text.strip(), re.IGNORECASE)
+    if not match:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a size such as 16G or 500M")
+    size = int(float(match[1]) * units[match[2].upper()])
+    if size < 1:
         raise argparse.ArgumentTypeError(f"{text!r} is not positive")
-    return int(value * scale)
+    return size
 
 
 def _property_list(text: str) -> tuple[str, ...]:
     wanted = tuple(p.strip() for p in text.split(",") if p.strip())
     unknown = [p for p in wanted if p not in PROPERTY_IDS]
-    if unknown or not wanted:
-        raise argparse.ArgumentTypeError(
-            f"unknown property {unknown[0] if unknown else text!r} (known: {', '.join(PROPERTY_IDS)})")
+    if unknown:
+        raise argparse.ArgumentTypeError(f"unknown property {unknown[0]!r} (known: {', '.join(PROPERTY_IDS)})")
+    if not wanted:
+        raise argparse.ArgumentTypeError(f"{text!r} names no property (known: {', '.join(PROPERTY_IDS)})")
     return tuple(p for p in PROPERTY_IDS if p in wanted)
 
 
@@ -80,19 +124,67 @@ def _progress(desc: str):
 
 def _trace_parser(name: str, text: str) -> _Parser:
     p = _Parser(prog=f"verify {name}", description=text)
-    p.add_argument("trace", metavar="TRACE.json")
+    p.add_argument("trace", metavar="TRACE.json",
+                   help="a trace file that verify wrote (DIR/traces/<property>-n<k>.json)")
     return p
 
 
-def _model_options(p, properties_help: str, engine_help: str):
-    """The options that say what is checked: robots, algorithm, scheduler, agreement,
-    multiplicity, properties, engine (``verify`` and ``verify mutants``)."""
-    p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N")
-    p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json")
-    p.add_argument("--scheduler", default="ssync", choices=tuple(MODELS))
-    p.add_argument("--agreement", default="one-axis", choices=tuple(AGREEMENT_FRAMES))
+#: What each ``--scheduler`` and ``--agreement`` means (docs/spec.md §2, §5), for the help.
+SCHEDULERS_HELP = {"ssync": "any non-empty subset of robots acts each round",
+                   "fsync": "every robot acts every round",
+                   "async": "Look and Move are separate events"}
+AGREEMENTS_HELP = {"one-axis": "the orientation of the N-S axis (the paper's model)",
+                   "two-axis": "chirality as well",
+                   "direction-only": "the axes' directions, not their orientations"}
+
+
+def _algorithm_option(p) -> None:
+    p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json",
+                   help="'paper' (Algorithm 1, derived in code) or a rule-table JSON file (docs/spec.md §3)")
+
+
+def _scheduler_option(p, schedulers=tuple(MODELS)) -> None:
+    """``--scheduler``, offering only ``schedulers`` (those the command accepts)."""
+    p.add_argument("--scheduler", default="ssync", choices=schedulers,
+                   help="; ".join(f"{s}: {SCHEDULERS_HELP[s]}" for s in schedulers))
+
+
+def _agreement_option(p) -> None:
+    p.add_argument("--agreement", default="one-axis", choices=tuple(AGREEMENT_FRAMES),
+                   help="what the robots' frames agree on: "
+                        + "; ".join(f"{a}: {AGREEMENTS_HELP[a]}" for a in AGREEMENT_FRAMES))
+
+
+def _config_option(p) -> None:
+    """``--config``, one initial configuration (:func:`verifier.promela.parse_configuration`)."""
+    p.add_argument("--config", required=True, metavar="C,H;C,H[,COUNT];...",
+                   help="the robots' vertices in doubled coordinates (c + h even), each optionally with "
+                        "a count of robots on it, e.g. '0,0;0,2;1,1' or '0,0,2;1,1'")
+
+
+def _robots(prog: str, text: str) -> list[tuple[int, int]]:
+    """The robots of ``--config``, a connected configuration; :class:`InputError` if not."""
+    try:
+        robots = parse_configuration(text)
+    except ValueError as exc:
+        raise InputError(f"{prog}: --config: {exc}") from None
+    if not is_connected(set(robots)):
+        raise InputError(f"{prog}: --config is not connected")
+    return robots
+
+
+def _model_options(p, properties_help: str, engine_help: str, algorithm: bool = True):
+    """The options that say what is checked: robots, algorithm (unless not ``algorithm``:
+    ``verify synthesize`` searches a family instead), scheduler, agreement, multiplicity,
+    properties, engine (``verify``, ``verify mutants`` and ``verify synthesize``)."""
+    p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N",
+                   help="check every swarm of n = 1..N robots")
+    if algorithm:
+        _algorithm_option(p)
+    _scheduler_option(p)
+    _agreement_option(p)
     p.add_argument("--multiplicity", action="store_true",
                    help="also start from n robots on k < n vertices (every vertex holding one or more)")
     p.add_argument("--properties", type=_property_list, default=PROPERTY_IDS, metavar="P1,P2,...",
-                   help=f"check only these ({','.join(PROPERTY_IDS)}); {properties_help}")
+                   help=properties_help)
     p.add_argument("--engine", default="compiled", choices=ENGINES, help=engine_help)

@@ -6,25 +6,17 @@ import sys
 from pathlib import Path
 
 from .. import RuleTable
-from ..batches import MODELS
-from ..errors import ExitCode, InputError
-from ..grid import AGREEMENT_FRAMES, is_connected
-from ..promela import parse_configuration
+from ..errors import ExitCode
 from ..state_graph import DEFAULT_MAX_STATES, FORMATS, render, state_graph
-from .common import _Parser, _positive
-
-
-def _robots(text: str) -> list[tuple[int, int]]:
-    """``--config`` as ``verify export-promela`` reads it, connected and not empty."""
-    try:
-        robots = parse_configuration(text)
-    except ValueError as exc:
-        raise InputError(f"verify graph: --config: {exc}") from None
-    if not robots:
-        raise InputError("verify graph: --config places no robot")
-    if not is_connected(set(robots)):
-        raise InputError("verify graph: --config is not connected")
-    return robots
+from .common import (
+    _agreement_option,
+    _algorithm_option,
+    _config_option,
+    _Parser,
+    _positive,
+    _robots,
+    _scheduler_option,
+)
 
 
 #: The formats that an ``--output`` suffix names.
@@ -38,7 +30,7 @@ def _format(args) -> str:
 
 def cmd_graph(args) -> int:
     table = RuleTable.resolve(args.algorithm)
-    robots = _robots(args.config)
+    robots = _robots("verify graph", args.config)
     sg = state_graph(table, robots, scheduler=args.scheduler, agreement=args.agreement,
                      max_states=args.max_states)
     text = render(sg, _format(args))
@@ -56,14 +48,14 @@ def _graph_parser() -> _Parser:
                 description="Draw the whole reachable state graph of one initial configuration: every state, "
                             "edges labelled with the activated robots, gathered states, violations and the "
                             "worst-case schedule marked (SVG, an HTML page, or GraphML/DOT for other tools).")
-    p.add_argument("--config", required=True, metavar="C,H;C,H[,COUNT];...",
-                   help="the robots' vertices in doubled coordinates, e.g. '0,0;0,2;1,1'")
-    p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json")
-    p.add_argument("--scheduler", default="ssync", choices=tuple(MODELS))
-    p.add_argument("--agreement", default="one-axis", choices=tuple(AGREEMENT_FRAMES))
+    _config_option(p)
+    _algorithm_option(p)
+    _scheduler_option(p)
+    _agreement_option(p)
     p.add_argument("--format", choices=FORMATS,
-                   help="default: the suffix of --output if it names one (.gv: dot), else svg")
-    p.add_argument("--output", "-o", metavar="FILE", help="default: stdout")
+                   help="svg, html (a page), graphml or dot (default: the suffix of --output if it names "
+                        "one, .gv: dot; else svg)")
+    p.add_argument("--output", "-o", metavar="FILE", help="write the graph here (default: stdout)")
     p.add_argument("--max-states", type=_positive, default=DEFAULT_MAX_STATES, metavar="K",
-                   help=f"refuse (exit 2) a graph of more than K states (default {DEFAULT_MAX_STATES})")
+                   help="refuse (exit 2) a graph of more than K states")
     return p

@@ -9,7 +9,7 @@ from .. import RuleTable
 from ..enumerate import count_with_multiplicity, fixed_configurations
 from ..errors import ExitCode
 from ..grid import mirror_packed
-from .common import _Parser, _progress, _robot_count
+from .common import _algorithm_option, _Parser, _progress, _robot_count
 
 
 def _enumerate_counts(n: int, fixed_counts: dict[int, int]) -> dict:
@@ -50,7 +50,8 @@ def cmd_enumerate(args) -> int:
 def _enumerate_parser() -> _Parser:
     p = _Parser(prog="verify enumerate",
                 description="Count the connected initial configurations (docs/spec.md §4) for each n.")
-    p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N")
+    p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N",
+                   help="count for every n = 1..N robots")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     return p
 
@@ -63,8 +64,7 @@ def cmd_table(args) -> int:
 
 def _table_parser() -> _Parser:
     p = _Parser(prog="verify table", description="Show a rule table (docs/spec.md §3).")
-    p.add_argument("--algorithm", default="paper", metavar="paper|FILE",
-                   help="'paper' (Algorithm 1, derived in code) or a rule-table JSON file")
+    _algorithm_option(p)
     p.add_argument("--json", action="store_true",
                    help="print the table as one JSON document in the docs/spec.md §3 format, all 64 views")
     return p

@@ -3,18 +3,22 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 from .. import prove
 from ..errors import ExitCode
-from ..grid import AGREEMENT_FRAMES
-from .common import _Parser
+from .common import _agreement_option, _algorithm_option, _Parser, _scheduler_option
 
 
 def cmd_prove(args) -> int:
     proof = prove(args.algorithm, scheduler=args.scheduler, agreement=args.agreement,
                   multiplicity=args.multiplicity)
     proof.write_reports(args.report_dir)
-    print(json.dumps(proof.to_json(), indent=2) if args.json else proof.text(args.report_dir))
+    if args.json:
+        print(json.dumps(proof.to_json(), indent=2))
+    else:
+        print(proof.text(args.report_dir))
+        print(f"report: {Path(args.report_dir) / 'prove.json'}")
     return ExitCode.VIOLATED if "violated" in proof.statuses.values() else ExitCode.HOLDS
 
 
@@ -22,9 +26,10 @@ def _prove_parser() -> _Parser:
     p = _Parser(prog="verify prove", description="Prove for every n the properties whose violation is "
                 "local: check every patch up to each property's cutoff (exit 1 if a patch is a "
                 "counterexample, 0 otherwise: read each status).")
-    p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json")
-    p.add_argument("--scheduler", default="ssync", choices=("ssync", "fsync", "async"))
-    p.add_argument("--agreement", default="one-axis", choices=tuple(AGREEMENT_FRAMES))
+    _algorithm_option(p)
+    # Not async: a robot may move on a stale view, so no violation is local (verifier.prove refuses it).
+    _scheduler_option(p, ("ssync", "fsync"))
+    _agreement_option(p)
     p.add_argument("--multiplicity", action="store_true",
                    help="patches with several robots on a vertex are initial configurations too")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")

@@ -10,10 +10,9 @@ from tqdm import tqdm
 
 from .. import RuleTable, impossibility, mutants
 from ..errors import ExitCode, InputError
-from ..grid import AGREEMENT_FRAMES, is_connected
-from ..promela import parse_configuration, promela_model
+from ..promela import promela_model
 from ..rules import is_invariant
-from .common import _model_options, _Parser
+from .common import _agreement_option, _algorithm_option, _config_option, _model_options, _Parser, _robots
 
 
 def cmd_mutants(args) -> int:
@@ -28,7 +27,8 @@ def cmd_mutants(args) -> int:
 def _mutants_parser() -> _Parser:
     p = _Parser(prog="verify mutants", description="Check every mirror-invariant single-view mutant: "
                 "each until every checked property is violated or N is reached.")
-    _model_options(p, "one column each", "the exploration engine (default compiled); results do not depend on it")
+    _model_options(p, "check only these, one column each",
+                   "the exploration engine; results do not depend on it")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     return p
 
@@ -51,12 +51,7 @@ def cmd_export_promela(args) -> int:
     if not is_invariant(table, args.agreement):
         raise InputError(f"verify export-promela: table {table.name!r} is not frame-invariant under "
                          f"{args.agreement}; only such tables are exported")
-    try:
-        robots = parse_configuration(args.config)
-    except ValueError as exc:
-        raise InputError(f"verify export-promela: --config: {exc}") from None
-    if not is_connected(set(robots)):
-        raise InputError("verify export-promela: --config is not connected")
+    robots = _robots("verify export-promela", args.config)
     text = promela_model(table, robots)
     if args.output:
         Path(args.output).write_text(text, encoding="utf-8")
@@ -70,10 +65,10 @@ def cmd_export_promela(args) -> int:
 def _promela_parser() -> _Parser:
     p = _Parser(prog="verify export-promela",
                 description="Write a Promela model of one initial configuration under SSYNC (P1 and "
-                            "permanent gathering asserted), for SPIN.")
-    p.add_argument("--config", required=True, metavar="C,H;C,H[,COUNT];...",
-                   help="the robots' vertices in doubled coordinates, e.g. '0,0;0,2;1,1'")
-    p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json")
-    p.add_argument("--agreement", default="one-axis", choices=tuple(AGREEMENT_FRAMES))
-    p.add_argument("--output", "-o", metavar="FILE.pml")
+                            "permanent gathering asserted), for SPIN; the table must be frame-invariant "
+                            "under the agreement level.")
+    _config_option(p)
+    _algorithm_option(p)
+    _agreement_option(p)
+    p.add_argument("--output", "-o", metavar="FILE.pml", help="write the model here (default: stdout)")
     return p

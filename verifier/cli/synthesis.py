@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 
 from tqdm import tqdm
 
 from .. import synthesize
 from ..errors import ExitCode
 from ..families import BUILT_IN
+from ..properties import PROPERTY_IDS
 from .common import _model_options, _Parser, _positive
 
 
@@ -24,18 +26,27 @@ def cmd_synthesize(args) -> int:
                            scheduler=args.scheduler, agreement=args.agreement, multiplicity=args.multiplicity,
                            engine=args.engine, limit=args.limit, progress=progress)
     found.write_reports(args.report_dir)
-    print(json.dumps(found.to_json(), indent=2) if args.json else found.text(args.report_dir))
+    if args.json:
+        print(json.dumps(found.to_json(), indent=2))
+    else:
+        print(found.text(args.report_dir))
+        print(f"report: {Path(args.report_dir) / 'synthesis.html'}")
     return ExitCode.HOLDS if found.complete else ExitCode.INCOMPLETE
 
 
 def _synthesize_parser() -> _Parser:
     p = _Parser(prog="verify synthesize", description="Every table of a family for which the chosen "
                 "properties hold for every swarm of up to N robots (counterexample-guided, python-sat).")
-    _model_options(p, "default P1,P2,P3 (the paper's claims)", "the exploration engine (default compiled)")
+    # No --algorithm: the family names its base table.
+    _model_options(p, f"the properties every table must have, of {','.join(PROPERTY_IDS)}; the default "
+                   "is the paper's claims", "the exploration engine", algorithm=False)
     p.set_defaults(properties=("P1", "P2", "P3"))
-    p.add_argument("--family", required=True, metavar="FILE|" + "|".join(BUILT_IN))
+    p.add_argument("--family", required=True, metavar="FILE|" + "|".join(BUILT_IN),
+                   help="a family file (a base table and the moves some views may take) or a built-in "
+                        "family: no-up (every non-empty view: S, SE, SW or stay) or all (any move)")
     p.add_argument("--limit", type=_positive, default=None, metavar="M",
                    help="stop after M candidates (incomplete, exit 3)")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
-    p.add_argument("--report-dir", default="reports", metavar="DIR")
+    p.add_argument("--report-dir", default="reports", metavar="DIR",
+                   help="write synthesis.json, synthesis.html and synthesized/<class>.json here")
     return p

@@ -20,6 +20,8 @@ def cmd_replay(args) -> int:
 
 
 def cmd_show(args) -> int:
+    if args.animated and not args.svg:
+        raise InputError("verify show: --animated draws the --svg picture: give --svg OUT.svg")
     trace = Trace.load(args.trace)
     written = []
     for path, render in ((args.svg, lambda: trace.svg(animated=args.animated)), (args.html, trace.html)):
