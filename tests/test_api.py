@@ -237,8 +237,8 @@ def test_rule_table_stays_a_plain_tuple():
     paper = verifier.RuleTable.paper()
     assert paper == ("paper", paper.moves) and hash(paper) == hash(("paper", paper.moves))
     assert paper != paper.with_move("001000", "stay", name="paper")
-    assert repr(paper).startswith("<RuleTable 'paper': 11 of 64 views move; moves ") and "\n" not in repr(paper)
-    assert repr(paper) != repr(paper.with_move("001000", "stay", name="paper"))  # checkpoint keys use it
+    assert repr(paper) == "<RuleTable 'paper': 11 of 64 views move (SE 3, S 5, SW 3); frame-invariant under one-axis, two-axis>"
+    assert repr(paper.with_move("100100", "SE", mirror=False)).endswith("; frame-invariant under two-axis>")
 
 
 def test_table_command_prints_the_api_table(capsys):

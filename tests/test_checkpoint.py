@@ -42,6 +42,14 @@ def one_line(exc_info) -> str:
     return message
 
 
+def test_tables_that_print_alike_have_their_own_checkpoints(tmp_path):
+    # A table's repr summarises it: the key must tell every move apart.
+    first, second = (paper_table().with_move(view, "N", mirror=False, name="mine") for view in ("101000", "100010"))
+    assert repr(first) == repr(second) and first != second
+    keys = {Checkpoint(tmp_path, spec_of(t), False, PROPERTY_IDS, 100).store.key for t in (first, second)}
+    assert len(keys) == 2
+
+
 # ---------------------------------------------------------------- finished batches
 
 @pytest.mark.parametrize("extra, n", [(L2_BROKEN, 4), (P3_BROKEN, 3)])

@@ -15,7 +15,7 @@ import json
 import multiprocessing
 from collections import Counter
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -222,7 +222,9 @@ class Checkpoint:
 
     def __init__(self, directory, spec: RunSpec, multiplicity: bool, properties, batch_size: int):
         # "digests": records of batches now carry their states' digests (older ones did not).
-        self.store = CheckpointStore(directory, repr((spec, multiplicity, tuple(properties), batch_size,
+        # The table as a plain tuple (name and every move): its own repr only summarises it.
+        exact = replace(spec, table=tuple(spec.table))
+        self.store = CheckpointStore(directory, repr((exact, multiplicity, tuple(properties), batch_size,
                                                       "digests")))
 
     def load(self, n: int, i: int, initial: int | None = None) -> BatchResult | None:

@@ -149,10 +149,14 @@ class RuleTable(NamedTuple):
                           "moves: " + ", ".join(f"{name} {k}" for name, k in counts.items() if k)])
 
     def __repr__(self) -> str:
-        # Exact (every move, as digits indexing MOVE_NAMES): a run's checkpoint key is the
-        # repr of its settings, so two tables must never print alike.
-        moving = sum(m != STAY for m in self.moves)
-        return f"<RuleTable {self.name!r}: {moving} of 64 views move; moves {''.join(map(str, self.moves))}>"
+        """The name, how many views make each move, and the agreement levels under which
+        frames do not matter (:meth:`text` draws the moves; two tables may print alike)."""
+        moving = [m for m in self.moves if m != STAY]
+        counts = ", ".join(f"{MOVE_NAMES[m]} {moving.count(m)}" for m in sorted(set(moving)))
+        levels = [level for level in AGREEMENT_FRAMES if is_invariant(self, level)]
+        # Never empty: two-axis agreement leaves the identity frame only.
+        return (f"<RuleTable {self.name!r}: {len(moving)} of 64 views move{f' ({counts})' if counts else ''}; "
+                f"frame-invariant under {', '.join(levels)}>")
 
     def _repr_html_(self) -> str:
         """The picture of :meth:`text`, for notebooks."""
