@@ -32,10 +32,6 @@ __all__ = ["table_digest", "provenance", "started_now", "tool_version", "COMMAND
 COMMAND_LINE: contextvars.ContextVar[tuple[str, ...] | None] = contextvars.ContextVar(
     "verifier_command_line", default=None)
 
-#: The version of a source tree that is not installed (kept equal to pyproject.toml's).
-SOURCE_VERSION = "0.1.0"
-
-
 @lru_cache(maxsize=None)
 def _version(package: str) -> str:
     try:
@@ -46,8 +42,9 @@ def _version(package: str) -> str:
 
 def tool_version() -> str:
     """The installed ``verifier`` package's version, or the source tree's."""
+    from . import __version__
     found = _version("verifier")
-    return SOURCE_VERSION if found == "not installed" else found
+    return __version__ if found == "not installed" else found
 
 
 def table_digest(table) -> str:
