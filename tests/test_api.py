@@ -305,11 +305,12 @@ def test_synthesize_study(tmp_path, capsys):
     assert len(seen) == doc["checked"] and seen[-1][1:] == (len(doc["working"]), doc["clauses"])
     family = tmp_path / "small.json"
     family.write_text(json.dumps(SMALL_FAMILY))
+    reports = tmp_path / "reports"  # not tmp_path: it holds the family file
     code, out, _ = _cli(capsys, "synthesize", "--family", str(family), "--max-robots", "3",
-                        "--report-dir", str(tmp_path))
-    assert code == 0 and re.sub(r"\d+\.\d s", "T s", out) == re.sub(r"\d+\.\d s", "T s", found.text(str(tmp_path)) + "\n")
+                        "--report-dir", str(reports))
+    assert code == 0 and re.sub(r"\d+\.\d s", "T s", out) == re.sub(r"\d+\.\d s", "T s", found.text(str(reports)) + "\n")
     for table in found.tables:
-        assert verifier.RuleTable.from_json(tmp_path / "synthesized" / f"{table.name}.json") == table
+        assert verifier.RuleTable.from_json(reports / "synthesized" / f"{table.name}.json") == table
 
 
 def test_an_interrupted_candidate_makes_synthesis_incomplete(monkeypatch, capsys):

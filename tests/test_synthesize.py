@@ -142,7 +142,7 @@ def test_a_family_where_no_table_works_is_settled_with_none(tmp_path, capsys):
     # The lone SE neighbour's robot climbs away from it, N or NW: the pair disconnects.
     family.write_text(json.dumps({"name": "away", "free": {"001000": ["N", "NW"]}, "mirror": True}))
     assert main(["synthesize", "--family", str(family), "--max-robots", "3", "--json",
-                 "--report-dir", str(tmp_path)]) == 0
+                 "--report-dir", str(tmp_path / "reports")]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc["status"] == "complete" and doc["working"] == [] and doc["working_tables"] == 0
 

@@ -257,11 +257,23 @@ class Result:
         # The document shares its per-n rows with the run: a caller may change its copy.
         return copy.deepcopy(summary_document(self._run))
 
-    def write_reports(self, directory: str | Path) -> dict:
+    def write_reports(self, directory: str | Path, *, force: bool = False) -> dict:
         """Write ``index.html``, ``summary.json``, ``summary.md``, every trace and the epoch
-        plots into ``directory``; return the summary document (what ``verify --json`` prints)."""
+        plots into the report folder ``directory``; return the summary document (what
+        ``verify --json`` prints).
+
+        The files are staged and moved into place, and the folder's manifest
+        (``.verifier-manifest.json``) records them; the files this command wrote there last
+        time and not now are removed, no others (:mod:`verifier.report_folder`).
+
+        Raises
+        ------
+        InputError
+            ``directory`` is not a folder, has a broken manifest, or holds files but no
+            manifest and not ``force`` (which writes over same-named files and deletes none).
+        """
         from .report import write_reports
-        return copy.deepcopy(write_reports(self._run, directory))
+        return copy.deepcopy(write_reports(self._run, directory, force=force))
 
     def text(self, report_dir: str = "reports") -> str:
         """What ``verify`` prints, naming the trace files under ``report_dir``."""
@@ -518,18 +530,20 @@ class SynthesisResult(_Study):
         return [RuleTable.from_dict({"name": w["name"], "rules": w["rules"]}, w["name"])
                 for w in self._doc["working"]]
 
-    def write_reports(self, directory: str | Path) -> None:
-        """Write ``synthesis.json``, ``synthesis.html`` and one rule table per class in
-        ``synthesized/``."""
+    def write_reports(self, directory: str | Path, *, force: bool = False) -> None:
+        """Write ``synthesis.json``, ``synthesis.html`` (and its plot) and one rule table per
+        class in ``synthesized/`` into the report folder ``directory``, as
+        :meth:`Result.write_reports` does (same rules, same errors)."""
+        from .report_folder import ReportFolder
         from .synthesis_report import write_synthesis_html
-        directory = Path(directory)
-        folder = directory / "synthesized"
-        folder.mkdir(parents=True, exist_ok=True)
-        for table in self.tables:
-            (folder / f"{table.name}.json").write_text(json.dumps(table.to_dict(), indent=2) + "\n",
-                                                       encoding="utf-8")
-        (directory / "synthesis.json").write_text(json.dumps(self._doc, indent=2) + "\n", encoding="utf-8")
-        write_synthesis_html(self._doc, directory)
+        with ReportFolder(directory, "synthesize", force=force) as stage:
+            folder = stage / "synthesized"
+            folder.mkdir()
+            for table in self.tables:
+                (folder / f"{table.name}.json").write_text(json.dumps(table.to_dict(), indent=2) + "\n",
+                                                           encoding="utf-8")
+            (stage / "synthesis.json").write_text(json.dumps(self._doc, indent=2) + "\n", encoding="utf-8")
+            write_synthesis_html(self._doc, stage)
 
     def text(self, report_dir: str = "reports") -> str:
         """What ``verify synthesize`` prints, naming the files under ``report_dir``."""
@@ -630,18 +644,18 @@ class ProofResult(_Study):
         """Property id -> the replayed counterexample from a patch, for every violated one."""
         return {pid: Trace(v.trace) for pid, v in self._verdicts.items() if v.trace}
 
-    def write_reports(self, directory: str | Path) -> None:
-        """Write ``prove.json`` and, per violation, its trace files under ``prove/``."""
+    def write_reports(self, directory: str | Path, *, force: bool = False) -> None:
+        """Write ``prove.json`` and, per violation, its trace files under ``prove/`` into the
+        report folder ``directory``, as :meth:`Result.write_reports` does (same rules, same
+        errors)."""
         from .report import write_trace
-        directory = Path(directory)
-        folder = directory / "prove"
-        folder.mkdir(parents=True, exist_ok=True)
-        for old in folder.glob("*-n*.*"):
-            old.unlink()
-        for pid, v in self._verdicts.items():
-            if v.trace:
-                write_trace(v.trace, directory / self._doc["properties"][pid]["trace"][:-len(".json")])
-        (directory / "prove.json").write_text(json.dumps(self._doc, indent=2) + "\n", encoding="utf-8")
+        from .report_folder import ReportFolder
+        with ReportFolder(directory, "prove", force=force) as stage:
+            (stage / "prove").mkdir()
+            for pid, v in self._verdicts.items():
+                if v.trace:
+                    write_trace(v.trace, stage / self._doc["properties"][pid]["trace"][:-len(".json")])
+            (stage / "prove.json").write_text(json.dumps(self._doc, indent=2) + "\n", encoding="utf-8")
 
     def text(self, report_dir: str = "reports") -> str:
         """What ``verify prove`` prints, naming the trace files under ``report_dir``."""

@@ -78,27 +78,26 @@ def _epochs_section(result: RunResult) -> dict | None:
             "units": "epochs (docs/spec.md §6); under FSYNC an epoch is a round"}
 
 
-def write_reports(result: RunResult, directory: str | Path) -> dict:
-    """Write ``summary.json``, ``summary.md`` and ``traces/``; return the summary document."""
-    directory = Path(directory)
-    traces = directory / "traces"
-    traces.mkdir(parents=True, exist_ok=True)
-    stale = list(traces.glob("*-n*.*")) + list(directory.glob("epochs*.png")) + list(directory.glob("epochs*.svg"))
-    for old in stale:
-        if old.suffix in (".json", ".txt", ".svg", ".png"):
-            old.unlink()
-    for v in result.violations.values():
-        write_trace(v.trace, directory / trace_name(v.prop, v.n))
-    doc = summary_document(result)
-    if result.witness:
-        write_trace(result.witness, directory / doc["epochs"]["witness"][:-len(".json")])
-    if doc["epochs"]:
-        from .plots import epoch_plots
-        doc["epochs"]["plots"] = epoch_plots(result, directory)
-    (directory / "summary.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
-    (directory / "index.html").write_text(index_html(doc, result.violations, result.witness, directory),
+def write_reports(result: RunResult, directory: str | Path, *, force: bool = False) -> dict:
+    """Write ``summary.json``, ``summary.md``, ``index.html``, ``traces/`` and the epoch plots
+    into the report folder ``directory`` (:class:`~verifier.report_folder.ReportFolder`:
+    staged, then moved into place; this command's stale files removed, no other file);
+    return the summary document."""
+    from .report_folder import ReportFolder
+    with ReportFolder(directory, "check", force=force) as stage:
+        (stage / "traces").mkdir()
+        for v in result.violations.values():
+            write_trace(v.trace, stage / trace_name(v.prop, v.n))
+        doc = summary_document(result)
+        if result.witness:
+            write_trace(result.witness, stage / doc["epochs"]["witness"][:-len(".json")])
+        if doc["epochs"]:
+            from .plots import epoch_plots
+            doc["epochs"]["plots"] = epoch_plots(result, stage)
+        (stage / "summary.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+        (stage / "index.html").write_text(index_html(doc, result.violations, result.witness, stage),
                                           encoding="utf-8")
-    (directory / "summary.md").write_text(markdown(result, doc), encoding="utf-8")
+        (stage / "summary.md").write_text(markdown(result, doc), encoding="utf-8")
     return doc
 
 

@@ -57,8 +57,8 @@ def _class_section(w: dict) -> str:
 
 
 def write_synthesis_html(doc: dict, directory: Path) -> Path:
-    """Write ``directory/synthesis.html`` (and the plot); returns the page's path."""
-    directory.mkdir(parents=True, exist_ok=True)
+    """Write ``directory/synthesis.html`` (and the plot) into the existing folder ``directory``
+    (a report folder's staging folder, :mod:`verifier.report_folder`); returns the page's path."""
     plots = _epochs_plot(doc, directory)
     status = "complete" if doc["status"] == "complete" else "stopped at --limit: incomplete"
     rows = "".join(f"<tr><td><a href=\"#{escape(w['name'])}\">{escape(w['name'])}</a></td><td>{w['tables']}</td>"

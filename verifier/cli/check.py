@@ -14,10 +14,12 @@ from ..check import BATCH_SIZE
 from ..errors import ExitCode
 from .common import (
     EXIT_CODES_HELP,
+    _check_report_folder,
     _memory,
     _model_options,
     _Parser,
     _positive,
+    _report_options,
 )
 
 
@@ -33,6 +35,7 @@ def _batches_progress(max_robots: int):
 
 
 def cmd_check(args) -> int:
+    _check_report_folder(args, "check")
     bar, update = _batches_progress(args.max_robots)
     with bar:
         result = check(args.algorithm, max_robots=args.max_robots, scheduler=args.scheduler,
@@ -40,7 +43,7 @@ def cmd_check(args) -> int:
                        symmetry=not args.no_symmetry, max_states=args.max_states, max_memory=args.max_memory,
                        jobs=args.jobs, batch_size=args.batch_size, engine=args.engine,
                        checkpoint=args.checkpoint, cluster=args.cluster, progress=update)
-    doc = result.write_reports(args.report_dir)
+    doc = result.write_reports(args.report_dir, force=args.force)
     if args.json:
         print(json.dumps(doc, indent=2))
     elif args.quiet:
@@ -62,7 +65,7 @@ def _check_parser() -> _Parser:
     _model_options(p, "the rest are 'not checked'",
                    "compiled (numba kernels, default) or python (the readable reference path); "
                    "ASYNC always runs on the python engine")
-    p.add_argument("--report-dir", default="reports", metavar="DIR")
+    _report_options(p, "index.html, summary.json, summary.md, traces/ and the epoch plots")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     p.add_argument("--quiet", action="store_true", help="print only the summary line")
     p.add_argument("--no-symmetry", action="store_true",
@@ -80,7 +83,9 @@ def _check_parser() -> _Parser:
                    help=f"check batches of K initial configurations, each explored on its own (python "
                         f"engine: default {BATCH_SIZE}; compiled engine: one graph per n unless given)")
     p.add_argument("--checkpoint", metavar="DIR",
-                   help="save finished batches in DIR; the same command run again resumes from them")
+                   help="save finished batches in DIR; the same command run again (after a kill, or "
+                        "SIGINT, SIGTERM or SIGHUP, which stop the run as incomplete with its report) "
+                        "resumes from them")
     p.add_argument("--max-memory", type=_memory, default=None, metavar="SIZE",
                    help="stop as incomplete (exit 3) when the process holds more than SIZE (e.g. 16G, 500M)")
     return p

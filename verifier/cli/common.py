@@ -11,6 +11,7 @@ from ..batches import ENGINES, MODELS
 from ..errors import InputError
 from ..grid import AGREEMENT_FRAMES
 from ..properties import PROPERTY_IDS
+from ..report_folder import MANIFEST, ReportFolder, check_folder_name
 
 EXIT_CODES_HELP = """exit status:
   0  every checked property holds over the complete search
@@ -69,6 +70,28 @@ def _property_list(text: str) -> tuple[str, ...]:
         raise argparse.ArgumentTypeError(
             f"unknown property {unknown[0] if unknown else text!r} (known: {', '.join(PROPERTY_IDS)})")
     return tuple(p for p in PROPERTY_IDS if p in wanted)
+
+
+def _folder_name(text: str) -> str:
+    try:
+        return check_folder_name(text)
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _report_options(p, what: str) -> None:
+    """``--report-dir`` and ``--force`` (:mod:`verifier.report_folder`)."""
+    p.add_argument("--report-dir", type=_folder_name, default="reports", metavar="DIR",
+                   help=f"write {what} into DIR (default: reports), listed in DIR/{MANIFEST}; the files "
+                        f"this command wrote there last time and not now are removed, no others")
+    p.add_argument("--force", action="store_true",
+                   help=f"write into DIR even though it holds files and no {MANIFEST} (refused "
+                        f"otherwise): files of the same names are overwritten, none is deleted")
+
+
+def _check_report_folder(args, writer: str) -> None:
+    """Refuse a report folder that cannot be written before the run, not after it."""
+    ReportFolder(args.report_dir, writer, force=args.force).check()
 
 
 def _progress(desc: str):

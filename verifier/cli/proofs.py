@@ -7,13 +7,14 @@ import json
 from .. import prove
 from ..errors import ExitCode
 from ..grid import AGREEMENT_FRAMES
-from .common import _Parser
+from .common import _check_report_folder, _Parser, _report_options
 
 
 def cmd_prove(args) -> int:
+    _check_report_folder(args, "prove")
     proof = prove(args.algorithm, scheduler=args.scheduler, agreement=args.agreement,
                   multiplicity=args.multiplicity)
-    proof.write_reports(args.report_dir)
+    proof.write_reports(args.report_dir, force=args.force)
     print(json.dumps(proof.to_json(), indent=2) if args.json else proof.text(args.report_dir))
     return ExitCode.VIOLATED if "violated" in proof.statuses.values() else ExitCode.HOLDS
 
@@ -28,6 +29,5 @@ def _prove_parser() -> _Parser:
     p.add_argument("--multiplicity", action="store_true",
                    help="patches with several robots on a vertex are initial configurations too")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
-    p.add_argument("--report-dir", default="reports", metavar="DIR",
-                   help="write DIR/prove.json and each counterexample under DIR/prove/")
+    _report_options(p, "prove.json and each counterexample under prove/")
     return p

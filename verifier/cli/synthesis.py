@@ -10,10 +10,11 @@ from tqdm import tqdm
 from .. import synthesize
 from ..errors import ExitCode
 from ..families import BUILT_IN
-from .common import _model_options, _Parser, _positive
+from .common import _check_report_folder, _model_options, _Parser, _positive, _report_options
 
 
 def cmd_synthesize(args) -> int:
+    _check_report_folder(args, "synthesize")
     bar = tqdm(desc="candidates", unit=" tables", disable=None, file=sys.stderr, leave=False)
 
     def progress(checked: int, working: int, clauses: int):
@@ -23,7 +24,7 @@ def cmd_synthesize(args) -> int:
         found = synthesize(args.family, max_robots=args.max_robots, properties=args.properties,
                            scheduler=args.scheduler, agreement=args.agreement, multiplicity=args.multiplicity,
                            engine=args.engine, limit=args.limit, progress=progress)
-    found.write_reports(args.report_dir)
+    found.write_reports(args.report_dir, force=args.force)
     print(json.dumps(found.to_json(), indent=2) if args.json else found.text(args.report_dir))
     return ExitCode.HOLDS if found.complete else ExitCode.INCOMPLETE
 
@@ -37,5 +38,5 @@ def _synthesize_parser() -> _Parser:
     p.add_argument("--limit", type=_positive, default=None, metavar="M",
                    help="stop after M candidates (incomplete, exit 3)")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
-    p.add_argument("--report-dir", default="reports", metavar="DIR")
+    _report_options(p, "synthesis.json, synthesis.html (and its plot) and synthesized/")
     return p
