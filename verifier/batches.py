@@ -13,6 +13,7 @@ from __future__ import annotations
 import hashlib
 import json
 import multiprocessing
+import signal
 from collections import Counter
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -280,15 +281,67 @@ def run_batches(spec, n, batches, wanted, blocked, jobs, checkpoint, progress, c
         for i in todo:
             done(i, check_batch(spec, n, batches[i], wanted, blocked, jobs, searcher))
         return results
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork")) as pool:
-        futures = {pool.submit(check_batch, spec, n, batches[i], wanted, blocked): i for i in todo}
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork"),
+                             initializer=_worker_signals) as pool:
+        futures = {pool.submit(_worker_batch, spec, n, batches[i], wanted, blocked): i for i in todo}
         try:
             for future in as_completed(futures):
                 done(futures[future], future.result())
         except BaseException:
-            pool.shutdown(wait=False, cancel_futures=True)
+            _stop_workers(pool)
             raise
     return results
+
+
+# In a worker process: whether SIGTERM asked it to stop, and whether it is checking a batch
+# (only then does the request interrupt it; see _worker_signals).
+_stopping = False
+_checking = False
+
+
+def _worker_signals() -> None:
+    """Signal handling of a worker process (its pool's initializer).
+
+    SIGINT and SIGHUP, which reach the whole process group from a terminal, are left to
+    the parent: it stops the run and then its workers. SIGTERM (the parent's, or a batch
+    system's to the whole group) interrupts the batch being checked; between batches,
+    waiting or sending a result, it is only noted and the next batch stops at once. So a
+    worker never dies half way through a message to the parent (which would leave the
+    pool waiting for the rest) and never prints a traceback.
+    """
+    for name in ("SIGINT", "SIGHUP"):
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, _stop_worker)
+
+
+def _stop_worker(signum, frame) -> None:
+    global _stopping, _checking
+    _stopping = True
+    if _checking:
+        _checking = False  # interrupt once: the exception must reach the pool's worker loop
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
+def _worker_batch(*args) -> BatchResult:
+    """:func:`check_batch` in a worker process, interrupted by SIGTERM (:func:`_worker_signals`)."""
+    global _checking
+    _checking = True
+    try:
+        if _stopping:
+            raise KeyboardInterrupt("SIGTERM")
+        return check_batch(*args)
+    finally:
+        _checking = False
+
+
+def _stop_workers(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool's workers now and wait until they have left: ``shutdown`` alone would
+    let each finish the batch it checks, which may take minutes."""
+    # The workers are not public before Python 3.14 (ProcessPoolExecutor.terminate_workers).
+    for process in list(pool._processes.values()):
+        process.terminate()
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 

@@ -35,7 +35,7 @@ from .properties import PROPERTIES, PROPERTY_IDS
 from .rules import RuleTable
 from .scans import InternalError, Violation
 
-__all__ = ["Violation", "RunResult", "run", "MODELS", "ENGINES", "BATCH_SIZE", "property_rows",
+__all__ = ["Violation", "RunResult", "run", "interrupted", "MODELS", "ENGINES", "BATCH_SIZE", "property_rows",
            "InternalError", "RunSpec", "BatchResult", "Checkpoint", "check_batch"]
 
 
@@ -149,11 +149,17 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
         result.incomplete = f"limit reached at n = {n}: {exc}"
     except MemoryError:
         result.incomplete = f"out of memory at n = {n}"
-    except KeyboardInterrupt:
-        result.incomplete = f"interrupted at n = {n}"
+    except KeyboardInterrupt as exc:
+        result.incomplete = f"{interrupted(exc)} at n = {n}"
     except WorkerLost as exc:
         result.incomplete = str(exc)
     return result
+
+
+def interrupted(exc: KeyboardInterrupt) -> str:
+    """``interrupted``, naming the signal when there is one (``verify`` raises
+    KeyboardInterrupt("SIGTERM") on SIGTERM and SIGHUP; Ctrl-C gives none)."""
+    return f"interrupted by {exc}" if str(exc) else "interrupted"
 
 
 def _settled(result: RunResult) -> bool:

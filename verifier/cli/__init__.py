@@ -8,8 +8,12 @@ not offer, the library modules) and prints. ``verify --max-robots N`` is
 
 from __future__ import annotations
 
+import contextlib
+import signal
 import sys
+import threading
 
+from ..check import interrupted
 from ..errors import ExitCode, InputError, SearchIncomplete
 from .check import _check_parser, cmd_check
 from .common import EXIT_CODES_HELP, _trace_parser
@@ -63,9 +67,43 @@ def _top_help() -> str:
             "Run 'verify --help-check' or 'verify COMMAND --help' for the options.\n\n" + EXIT_CODES_HELP)
 
 
+#: The signals that stop a command as Ctrl-C (SIGINT) does: a batch system's walltime
+#: (SLURM, CI runners send SIGTERM) and a closed terminal (SIGHUP).
+STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP") if hasattr(signal, name))
+
+
+def _interrupt(signum, frame):
+    # A KeyboardInterrupt naming the signal: a run stops where Ctrl-C stops it, as
+    # incomplete, and still writes its report.
+    raise KeyboardInterrupt(signal.Signals(signum).name)
+
+
+@contextlib.contextmanager
+def _stop_signals_interrupt():
+    """Within the block, :data:`STOP_SIGNALS` raise KeyboardInterrupt; the handlers before
+    it are restored after it (``main`` is also called in-process, by tests and scripts).
+    Handlers can be set only in the main thread; elsewhere the block changes nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {sig: signal.signal(sig, _interrupt) for sig in STOP_SIGNALS}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            # None: a handler not set from Python, which cannot be restored; the default is.
+            signal.signal(sig, signal.SIG_DFL if handler is None else handler)
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of ``verify``; returns the exit status (docs/spec.md §9)."""
+    """Entry point of ``verify``; returns the exit status (docs/spec.md §9). SIGTERM and
+    SIGHUP stop it as SIGINT does: a run ends incomplete with its report, exit 3."""
     argv = sys.argv[1:] if argv is None else list(argv)
+    with _stop_signals_interrupt():
+        return _main(argv)
+
+
+def _main(argv: list[str]) -> int:
     try:
         if not argv or argv[0] in ("-h", "--help"):
             print(_top_help())
@@ -85,8 +123,8 @@ def main(argv: list[str] | None = None) -> int:
     except SearchIncomplete as exc:
         print(f"incomplete: {exc}", file=sys.stderr)
         return ExitCode.INCOMPLETE
-    except KeyboardInterrupt:
-        print("incomplete: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        print(f"incomplete: {interrupted(exc)}", file=sys.stderr)
         return ExitCode.INCOMPLETE
     except BrokenPipeError:
         return ExitCode.HOLDS
