@@ -34,7 +34,7 @@ from pathlib import Path, PurePosixPath
 
 from .errors import InputError
 
-__all__ = ["ReportFolder", "MANIFEST", "FORMAT", "read_manifest", "manifest_bytes", "check_relative",
+__all__ = ["ReportFolder", "MANIFEST", "FORMAT", "STAGING", "read_manifest", "manifest_bytes", "check_relative",
            "merged_manifest", "stale_files", "check_folder_name"]
 
 #: The manifest's file name, in the report folder.
