@@ -147,11 +147,11 @@ def _lstat(path: Path):
         return None
 
 
-def _real_folders(root: Path, rel: str) -> bool:
-    """Whether every folder on the way from ``root`` to ``rel`` is missing or a real folder
-    (not a symlink, not a file): a path through a symlink could leave ``root``."""
+def _real_folders(root: Path, folders) -> bool:
+    """Whether each of the nested ``folders`` (path parts) under ``root`` is missing or a
+    real folder (not a symlink, not a file): a path through a symlink could leave ``root``."""
     here = root
-    for part in PurePosixPath(rel).parts[:-1]:
+    for part in folders:
         here = here / part
         st = _lstat(here)
         if st is None:
@@ -164,7 +164,7 @@ def _real_folders(root: Path, rel: str) -> bool:
 def _regular_file(root: Path, rel: str) -> bool:
     """Whether ``root/rel`` is a regular file reached through real folders only."""
     st = _lstat(root / rel)
-    return st is not None and stat.S_ISREG(st.st_mode) and _real_folders(root, rel)
+    return st is not None and stat.S_ISREG(st.st_mode) and _real_folders(root, PurePosixPath(rel).parts[:-1])
 
 
 def _staged(stage: Path) -> tuple[list[str], list[str]]:
@@ -255,7 +255,7 @@ class ReportFolder:
 
     def _refusal(self, rel: str) -> str | None:
         """Why ``rel`` may not be written into the folder, or None."""
-        if not _real_folders(self.directory, rel):
+        if not _real_folders(self.directory, PurePosixPath(rel).parts[:-1]):
             return "a folder on its way is a file or a symlink"
         st = _lstat(self.directory / rel)
         if st is None:
@@ -269,7 +269,7 @@ class ReportFolder:
     def _commit(self) -> None:
         files, folders = _staged(self._stage)
         for rel in folders:
-            if not _real_folders(self.directory, f"{rel}/-"):
+            if not _real_folders(self.directory, PurePosixPath(rel).parts):
                 raise InputError(f"{self.directory / rel}: cannot write the report: it is a file or a symlink, "
                                  f"not a folder")
         for rel in files:
