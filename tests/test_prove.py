@@ -12,6 +12,7 @@ import random
 
 import pytest
 
+from masks import without_timings
 from verifier.check import run
 from verifier.cli import main
 from verifier.configuration import vertices
@@ -193,10 +194,10 @@ def test_verify_prove_writes_its_document_and_replayable_traces(tmp_path, capsys
     assert doc["properties"]["P1e"]["status"] == "violated" and trace.startswith("prove/")
     assert main(["replay", str(tmp_path / trace)]) == 0
     capsys.readouterr()
-    # Byte-identical on a second run.
-    first = (tmp_path / "prove.json").read_bytes()
+    # Byte-identical on a second run, apart from the timing field and the command line.
+    first = without_timings((tmp_path / "prove.json").read_text())
     main(["prove", "--agreement", "direction-only", "--report-dir", str(tmp_path)])
-    assert (tmp_path / "prove.json").read_bytes() == first
+    assert without_timings((tmp_path / "prove.json").read_text()) == first
 
 
 def test_verify_prove_refuses_async_and_bad_tables_in_one_line(tmp_path, capsys):

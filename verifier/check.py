@@ -36,7 +36,7 @@ from .provenance import provenance, started_now
 from .rules import RuleTable
 from .scans import InternalError, Violation
 
-__all__ = ["Violation", "RunResult", "run", "MODELS", "ENGINES", "BATCH_SIZE", "property_rows",
+__all__ = ["Violation", "RunResult", "run", "interrupted", "MODELS", "ENGINES", "BATCH_SIZE", "property_rows",
            "InternalError", "RunSpec", "BatchResult", "Checkpoint", "check_batch"]
 
 
@@ -162,8 +162,8 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
         result.incomplete = f"limit reached at n = {n}: {exc}"
     except MemoryError:
         result.incomplete = f"out of memory at n = {n}"
-    except KeyboardInterrupt:
-        result.incomplete = f"interrupted at n = {n}"
+    except KeyboardInterrupt as exc:
+        result.incomplete = f"{interrupted(exc)} at n = {n}"
     except WorkerLost as exc:
         result.incomplete = str(exc)
     _record_provenance(result)
@@ -179,6 +179,12 @@ def _record_provenance(result: RunResult) -> None:
         v.trace["provenance"] = dict(origin)
     if result.witness:
         result.witness["provenance"] = dict(origin)
+
+
+def interrupted(exc: KeyboardInterrupt) -> str:
+    """``interrupted``, naming the signal when there is one (``verify`` raises
+    KeyboardInterrupt("SIGTERM") on SIGTERM and SIGHUP; Ctrl-C gives none)."""
+    return f"interrupted by {exc}" if str(exc) else "interrupted"
 
 
 def _settled(result: RunResult) -> bool:

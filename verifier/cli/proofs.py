@@ -7,13 +7,21 @@ from pathlib import Path
 
 from .. import prove
 from ..errors import ExitCode
-from .common import _agreement_option, _algorithm_option, _Parser, _scheduler_option
+from .common import (
+    _agreement_option,
+    _algorithm_option,
+    _check_report_folder,
+    _Parser,
+    _report_options,
+    _scheduler_option,
+)
 
 
 def cmd_prove(args) -> int:
+    _check_report_folder(args, "prove")
     proof = prove(args.algorithm, scheduler=args.scheduler, agreement=args.agreement,
                   multiplicity=args.multiplicity)
-    proof.write_reports(args.report_dir)
+    proof.write_reports(args.report_dir, force=args.force)
     if args.json:
         print(json.dumps(proof.to_json(), indent=2))
     else:
@@ -33,6 +41,5 @@ def _prove_parser() -> _Parser:
     p.add_argument("--multiplicity", action="store_true",
                    help="patches with several robots on a vertex are initial configurations too")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
-    p.add_argument("--report-dir", default="reports", metavar="DIR",
-                   help="write DIR/prove.json and each counterexample under DIR/prove/")
+    _report_options(p, "prove.json and each counterexample under prove/")
     return p
