@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["epoch_plots"]
+__all__ = ["epoch_plots", "integer_ticks"]
 
 
 def _pyplot():
@@ -13,6 +13,15 @@ def _pyplot():
     matplotlib.rcParams["svg.hashsalt"] = "verifier"
     import matplotlib.pyplot as plt
     return plt
+
+
+def integer_ticks(ax, x: bool = True, y: bool = True) -> None:
+    """Ticks at whole numbers only on the axes that count (robots, epochs, configurations):
+    a small n would otherwise get ticks such as 1.5 robots."""
+    from matplotlib.ticker import MaxNLocator
+    for wanted, axis in ((x, ax.xaxis), (y, ax.yaxis)):
+        if wanted:
+            axis.set_major_locator(MaxNLocator(integer=True))
 
 
 def _save(fig, directory: Path, stem: str) -> list[str]:
@@ -43,6 +52,7 @@ def epoch_plots(result, directory: Path) -> list[str]:
     ax.set_title(f"{result.table.name}: worst-case epochs under {result.scheduler.upper()}")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
+    integer_ticks(ax)
     names += _save(fig, directory, "epochs")
     plt.close(fig)
     if result.epochs_distribution:
@@ -55,6 +65,7 @@ def epoch_plots(result, directory: Path) -> list[str]:
         ax.set_title(f"n = {ns[-1]}: {sum(result.epochs_distribution.values())} initial configurations "
                      f"(up to {classes})", fontsize=10)
         ax.set_xticks(keys)
+        integer_ticks(ax, x=False)
         names += _save(fig, directory, "epochs-distribution")
         plt.close(fig)
     return names

@@ -10,7 +10,7 @@ from pathlib import Path
 from .epochs import bounds
 from .grid import MOVE_NAMES, parse_view_key, view_key
 from .picture import LEGEND, side_by_side, view_picture
-from .plots import _pyplot, _save
+from .plots import _pyplot, _save, integer_ticks
 
 __all__ = ["write_synthesis_html", "SHOWN"]
 
@@ -39,6 +39,7 @@ def _epochs_plot(doc: dict, directory: Path) -> list[str]:
     ax.set_title(f"{len(rows)} working classes of {doc['family']!r}", fontsize=10)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
+    integer_ticks(ax)
     names = _save(fig, directory, "synthesis-epochs")
     plt.close(fig)
     return names
