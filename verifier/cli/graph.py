@@ -10,7 +10,7 @@ from ..batches import MODELS
 from ..errors import ExitCode, InputError
 from ..grid import AGREEMENT_FRAMES, is_connected
 from ..promela import parse_configuration
-from ..state_graph import DEFAULT_MAX_STATES, FORMATS, render, state_graph
+from ..state_graph import DEFAULT_MAX_STATES, FORMATS, LAYOUTS, NO_DOT, graphviz_available, render, state_graph
 from .common import _Parser, _positive
 
 
@@ -36,12 +36,24 @@ def _format(args) -> str:
     return args.format or SUFFIXES.get(Path(args.output or "").suffix.lower(), "svg")
 
 
+def _layout(args, fmt: str) -> str:
+    """``--layout``; ``auto`` without Graphviz falls back to levels, saying so on stderr
+    when there is a drawing to lay out."""
+    if args.layout == "auto" and not graphviz_available():
+        if fmt in ("svg", "html"):
+            print(NO_DOT, file=sys.stderr)
+        return "levels"
+    return args.layout
+
+
 def cmd_graph(args) -> int:
     table = RuleTable.resolve(args.algorithm)
     robots = _robots(args.config)
+    fmt = _format(args)
+    layout = _layout(args, fmt)
     sg = state_graph(table, robots, scheduler=args.scheduler, agreement=args.agreement,
                      max_states=args.max_states)
-    text = render(sg, _format(args))
+    text = render(sg, fmt, layout)
     if args.output:
         Path(args.output).write_text(text, encoding="utf-8")
         print(f"wrote {args.output}: {sg.digraph.graph['states']} states, "
@@ -64,6 +76,9 @@ def _graph_parser() -> _Parser:
     p.add_argument("--format", choices=FORMATS,
                    help="default: the suffix of --output if it names one (.gv: dot), else svg")
     p.add_argument("--output", "-o", metavar="FILE", help="default: stdout")
+    p.add_argument("--layout", choices=LAYOUTS, default="auto",
+                   help="how the drawing is laid out: dot (Graphviz, apt-get install graphviz), levels (columns "
+                        "by BFS depth), auto (default: dot if installed, else levels)")
     p.add_argument("--max-states", type=_positive, default=DEFAULT_MAX_STATES, metavar="K",
                    help=f"refuse (exit 2) a graph of more than K states (default {DEFAULT_MAX_STATES})")
     return p
