@@ -27,9 +27,9 @@ A red frame encloses what shows the violation, labelled below the panels
 A worst-case witness has no mark. The animated picture frames every state of
 the span while it is shown.
 
-Text is laid out with :func:`text_width`, a per-character estimate for the
-sans-serif font that errs wide, so that no label is clipped or runs into
-another; long descriptions wrap (:func:`wrap`).
+Text is laid out with :func:`verifier.picture.text_width`, a per-character
+estimate for the sans-serif font that errs wide, so that no label is clipped or
+runs into another; long descriptions wrap (:func:`verifier.picture.wrap`).
 """
 
 from __future__ import annotations
@@ -41,10 +41,10 @@ from typing import NamedTuple
 from xml.sax.saxutils import escape
 
 from .grid import MOVE_NAMES, OFFSETS
+from .picture import text_width, wrap
 from .trace import schedules
 
-__all__ = ["trace_svg", "animated_svg", "Panels", "Mark", "violation_mark", "text_width", "wrap",
-           "STEP_KINDS"]
+__all__ = ["trace_svg", "animated_svg", "Panels", "Mark", "violation_mark", "STEP_KINDS"]
 
 SCALE = 34.0
 GAP = 30.0
@@ -53,10 +53,6 @@ MARGIN = 6.0
 MIN_TEXT_WIDTH = 640.0
 LINE = 14.0  # baseline to baseline, for 12-pixel text
 TITLE_SIZE, TEXT_SIZE, CAPTION_SIZE, MARK_SIZE, COUNT_SIZE = 13, 12, 12, 11, 10
-#: Advance per character as a fraction of the font size, regular and bold: above the
-#: average of DejaVu Sans (the usual sans-serif on Linux, the widest of the common
-#: ones) over digits, punctuation and letters, so that estimates err wide.
-CHAR_WIDTH, BOLD_CHAR_WIDTH = 0.6, 0.66
 
 #: Violation kinds shown by a step (a round, or an ASYNC event) rather than by a state:
 #: the step checks of the models, and the state checks that name the round showing them
@@ -65,23 +61,6 @@ CHAR_WIDTH, BOLD_CHAR_WIDTH = 0.6, 0.66
 STEP_KINDS = frozenset({"lost-neighbour", "no-descent", "edge-moves", "depth-increase", "width-increase",
                         "lowest-to-v1", "gathered-moves"})
 RED = "#c0392b"
-
-
-def text_width(text: str, size: float, bold: bool = False) -> float:
-    """The estimated width in pixels of ``text`` at font size ``size`` (see :data:`CHAR_WIDTH`)."""
-    return len(text) * size * (BOLD_CHAR_WIDTH if bold else CHAR_WIDTH)
-
-
-def wrap(text: str, size: float, width: float, bold: bool = False) -> list[str]:
-    """``text`` broken at spaces into lines of at most ``width`` pixels (a word wider than
-    that gets a line of its own)."""
-    lines: list[str] = []
-    for word in text.split(" "):
-        if lines and text_width(f"{lines[-1]} {word}", size, bold) <= width:
-            lines[-1] += f" {word}"
-        else:
-            lines.append(word)
-    return lines
 
 
 def _text(x: float, y: float, size: float, text: str, extra: str = "") -> str:

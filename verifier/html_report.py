@@ -1,7 +1,11 @@
 """``index.html``: one self-contained page per run (inline SVG, no script, no network)
 that a person reads without the terminal: the verdict, every property with the
 paper's claim, the per-n tables, the epochs, a picture for every step of every
-counterexample, and the worst-case witness."""
+counterexample, and the worst-case witness.
+
+:func:`page` is the shell and style of every page the tool writes (``index.html``,
+``verify show --html``, ``synthesis.html``, ``prove.html``, ``verify graph --format
+html``)."""
 
 from __future__ import annotations
 
@@ -12,7 +16,7 @@ from pathlib import Path
 from .draw import trace_svg
 from .trace import schedules
 
-__all__ = ["index_html", "trace_html"]
+__all__ = ["index_html", "trace_html", "page", "status_span", "html_table", "trace_section", "STYLE"]
 
 STYLE = """
 body { font-family: sans-serif; margin: 2em; color: #222; max-width: 1400px; }
@@ -20,19 +24,30 @@ h1 { font-size: 1.5em; } h2 { margin-top: 2em; border-bottom: 1px solid #ccc; }
 table { border-collapse: collapse; margin: 0.5em 0; font-size: 0.9em; }
 td, th { border: 1px solid #ccc; padding: 3px 8px; text-align: left; vertical-align: top; }
 th { background: #f4f4f4; }
-.holds { color: #1e7b34; font-weight: bold; } .violated { color: #c0392b; font-weight: bold; }
-.incomplete, .not-checked { color: #8a6d00; }
+.holds, .proven, .complete { color: #1e7b34; font-weight: bold; }
+.violated { color: #c0392b; font-weight: bold; }
+.incomplete, .not-checked, .bounded, .inconclusive, .limit { color: #8a6d00; }
+.violation { color: #c0392b; } .worst { color: #b9770e; }
 .status { font-size: 1.2em; padding: 0.5em; border: 2px solid; display: inline-block; }
-.picture { overflow-x: auto; border: 1px solid #eee; padding: 4px; }
+.picture { overflow: auto; border: 1px solid #eee; padding: 4px; max-height: 90vh; }
+.views { display: flex; flex-wrap: wrap; gap: 4px 10px; margin: 0.5em 0; }
 code { background: #f4f4f4; padding: 0 3px; }
 """
 
 
-def _status(text: str) -> str:
+def page(title: str, body: str) -> str:
+    """A self-contained page (no script, no network) in the reports' style around ``body``
+    (HTML, already escaped)."""
+    return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{escape(title)}</title>'
+            f"<style>{STYLE}</style></head><body>\n{body}\n</body></html>\n")
+
+
+def status_span(text: str) -> str:
     return f'<span class="{escape(text.replace(" ", "-"))}">{escape(text)}</span>'
 
 
-def _table(headers, rows) -> str:
+def html_table(headers, rows) -> str:
+    """A table: ``headers`` escaped here, ``rows`` of cells that are HTML already."""
     head = "".join(f"<th>{escape(str(h))}</th>" for h in headers)
     body = "".join("<tr>" + "".join(f"<td>{cell}</td>" for cell in row) + "</tr>" for row in rows)
     return f"<table><tr>{head}</tr>{body}</table>"
@@ -61,10 +76,12 @@ def _steps_table(doc: dict) -> str:
     headers = ("step", "epoch", "activated → move", "configuration after")
     if not any(r[1] for r in rows):
         headers, rows = ("step", "activated → move", "configuration after"), [(r[0], r[2], r[3]) for r in rows]
-    return _table(headers, rows)
+    return html_table(headers, rows)
 
 
-def _trace_section(doc: dict, links: str) -> str:
+def trace_section(doc: dict, links: str) -> str:
+    """A trace for a page: its description and ``links`` (HTML), the initial robots, the
+    picture of every step and the table of steps (both schedules of a P5 trace)."""
     initial = " ".join(f"{r['robot']}@({r['vertex'][0]},{r['vertex'][1]})"
                        + ("" if r["frame"] == "identity" else f" {r['frame']}") for r in doc["initial"])
     tables = [_steps_table(part) for part in schedules(doc)]
@@ -77,9 +94,7 @@ def _trace_section(doc: dict, links: str) -> str:
 
 def index_html(doc: dict, violations: dict, witness: dict | None, directory: Path) -> str:
     """The page for a run, given its summary document and traces."""
-    parts = [f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
-             f"<title>verifier: {escape(doc['algorithm'])}</title><style>{STYLE}</style></head><body>",
-             f"<h1>Verification of <code>{escape(doc['algorithm'])}</code></h1>",
+    parts = [f"<h1>Verification of <code>{escape(doc['algorithm'])}</code></h1>",
              f"<p>Scheduler <b>{escape(doc['scheduler'])}</b>, agreement <b>{escape(doc['agreement'])}</b>, "
              f"initial robots {'with multiplicity' if doc['multiplicity'] else 'on distinct vertices'}, "
              f"every connected swarm of n = 1..{doc['max_robots']} robots, every schedule.</p>",
@@ -91,13 +106,13 @@ def index_html(doc: dict, violations: dict, witness: dict | None, directory: Pat
         trace = p["trace"]
         link = (f'<a href="{escape(trace)}">json</a> · <a href="{escape(trace[:-5])}.txt">text</a> · '
                 f'<a href="#{escape(pid)}">pictures</a>') if trace else escape(p["reason"] or "")
-        rows.append((escape(pid), escape(p["lemma"]), _status(p["status"]) + (f" ({escape(p['kind'])})" if p["kind"] else ""),
+        rows.append((escape(pid), escape(p["lemma"]), status_span(p["status"]) + (f" ({escape(p['kind'])})" if p["kind"] else ""),
                      "" if p["first_violation_n"] is None else str(p["first_violation_n"]),
                      escape(p["every_n"]), link))
-    parts.append(_table(("property", "the paper's claim", "status", "first n", "every n", "counterexample"), rows))
+    parts.append(html_table(("property", "the paper's claim", "status", "first n", "every n", "counterexample"), rows))
     parts.append("<h2>Search</h2>")
     twice = any(r["states_stored"] != r["states"] for r in doc["per_n"])
-    parts.append(_table(("n", "initial configurations", "states", "transitions", "seconds")
+    parts.append(html_table(("n", "initial configurations", "states", "transitions", "seconds")
                         + (("states stored",) if twice else ()),
                         [(r["n"], r["initial_configurations"], r["states"], r["transitions"], r["seconds"])
                          + ((r["states_stored"],) if twice else ()) for r in doc["per_n"]]))
@@ -114,7 +129,7 @@ def index_html(doc: dict, violations: dict, witness: dict | None, directory: Pat
             conf = " ".join(f"({c},{h})" + (f"×{k}" if k > 1 else "") for c, h, k in r["worst_epochs_configuration"])
             rows.append((r["n"], r["worst_epochs"], escape(conf), f"{b['paper']:g}", f"{b['later_2n']:g}",
                          f"{b['lower_n_over_2']:g}", "" if r["fsync_worst_rounds"] is None else r["fsync_worst_rounds"]))
-        parts.append(_table(("n", "worst-case epochs", "attained by", "5/2·(n+1)", "2n", "n/2", "FSYNC worst rounds"),
+        parts.append(html_table(("n", "worst-case epochs", "attained by", "5/2·(n+1)", "2n", "n/2", "FSYNC worst rounds"),
                             rows))
         for name in epochs.get("plots", []):
             if name.endswith(".svg") and (directory / name).exists():
@@ -125,20 +140,18 @@ def index_html(doc: dict, violations: dict, witness: dict | None, directory: Pat
             trace = doc["properties"][pid]["trace"]
             links = f'<a href="{escape(trace)}">{escape(trace)}</a> (replay: <code>verify replay {escape(trace)}</code>)'
             parts.append(f'<h3 id="{escape(pid)}">{escape(pid)} ({escape(v.trace["lemma"])}), n = {v.n}, '
-                         f"{len(v.trace['steps'])} steps</h3>" + _trace_section(v.trace, links))
+                         f"{len(v.trace['steps'])} steps</h3>" + trace_section(v.trace, links))
     if witness and epochs and epochs.get("witness"):
         parts.append("<h2>Worst-case witness schedule</h2>")
         links = f'<a href="{escape(epochs["witness"])}">{escape(epochs["witness"])}</a>'
-        parts.append(_trace_section(witness, links))
-    parts.append("</body></html>")
-    return "\n".join(parts) + "\n"
+        parts.append(trace_section(witness, links))
+    return page(f"verifier: {doc['algorithm']}", "\n".join(parts))
 
 
 def trace_html(doc: dict) -> str:
     """A page for one trace (``verify show --html``)."""
     verdict = "witness" if doc["kind"] == "worst-case" else "counterexample"
-    return (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{escape(doc['property'])} "
-            f"{verdict}</title><style>{STYLE}</style></head><body>"
-            f"<h1>{escape(doc['property'])} ({escape(doc['lemma'])}) {verdict}, n = {doc['n']}</h1>"
-            f"<p>Algorithm <code>{escape(doc['algorithm']['name'])}</code>, scheduler {escape(doc['scheduler'])}, "
-            f"agreement {escape(doc['agreement'])}.</p>" + _trace_section(doc, "") + "</body></html>\n")
+    return page(f"{doc['property']} {verdict}",
+                f"<h1>{escape(doc['property'])} ({escape(doc['lemma'])}) {verdict}, n = {doc['n']}</h1>"
+                f"<p>Algorithm <code>{escape(doc['algorithm']['name'])}</code>, scheduler {escape(doc['scheduler'])}, "
+                f"agreement {escape(doc['agreement'])}.</p>" + trace_section(doc, ""))

@@ -18,7 +18,7 @@ from typing import NamedTuple
 from .errors import InputError, TableError
 from .grid import (AGREEMENT_FRAMES, MOVE_NAMES, N, NE, NW, S, SE, STAY, SW,
                    frame_move, frame_view, parse_view_key, view_key)
-from .picture import LEGEND, side_by_side, view_picture
+from .picture import LEGEND, SVG_LEGEND, side_by_side, view_picture, view_svg
 
 __all__ = [
     "RuleTable", "is_extreme", "named_positions", "paper_move", "paper_table",
@@ -136,17 +136,23 @@ class RuleTable(NamedTuple):
             moves[image] = mirrored
         return RuleTable(name or f"{self.name}~{view_key(view)}:{MOVE_NAMES[move]}", tuple(moves))
 
-    def text(self) -> str:
-        """The table as ``verify table`` prints it: every moving view drawn with its move."""
-        moving = [v for v in VIEWS if self.moves[v] != STAY]
+    def _summary(self) -> tuple[str, str, str]:
+        """What :meth:`text` and :meth:`_repr_html_` say around the pictures: how many views
+        move, under which agreement levels the table is frame-invariant, the moves' counts."""
+        moving = sum(1 for v in VIEWS if self.moves[v] != STAY)
         levels = ", ".join(f"{level}: {'yes' if is_invariant(self, level) else 'no'}"
                            for level in ("two-axis", "one-axis", "direction-only"))
         counts = {name: sum(1 for v in VIEWS if MOVE_NAMES[self.moves[v]] == name) for name in MOVE_NAMES}
-        return "\n".join([f"rule table {self.name!r}: {len(moving)} of 64 views move; every other view stays.",
-                          f"frame-invariant under {levels}",
-                          f"views are local (up = agreed N); {LEGEND}", "",
-                          *side_by_side([view_picture(v, self.moves[v]) for v in moving]),
-                          "moves: " + ", ".join(f"{name} {k}" for name, k in counts.items() if k)])
+        return (f"rule table {self.name!r}: {moving} of 64 views move; every other view stays.",
+                f"frame-invariant under {levels}",
+                "moves: " + ", ".join(f"{name} {k}" for name, k in counts.items() if k))
+
+    def text(self) -> str:
+        """The table as ``verify table`` prints it: every moving view drawn with its move."""
+        moving = [v for v in VIEWS if self.moves[v] != STAY]
+        head, levels, moves = self._summary()
+        return "\n".join([head, levels, f"views are local (up = agreed N); {LEGEND}", "",
+                          *side_by_side([view_picture(v, self.moves[v]) for v in moving]), moves])
 
     def __repr__(self) -> str:
         # Exact (every move, as digits indexing MOVE_NAMES): a run's checkpoint key is the
@@ -155,8 +161,14 @@ class RuleTable(NamedTuple):
         return f"<RuleTable {self.name!r}: {moving} of 64 views move; moves {''.join(map(str, self.moves))}>"
 
     def _repr_html_(self) -> str:
-        """The picture of :meth:`text`, for notebooks."""
-        return f"<pre>{escape(self.text())}</pre>"
+        """What :meth:`text` says, for notebooks, with every moving view drawn as a small SVG."""
+        head, levels, moves = self._summary()
+        views = "".join(view_svg(v, self.moves[v]) for v in VIEWS if self.moves[v] != STAY)
+        return (f'<div style="font-family: sans-serif"><p><b>{escape(head)}</b> {escape(levels)}. '
+                f"Views are local (up = agreed N); "
+                f"{escape(SVG_LEGEND)}.</p>"
+                f'<div style="display: flex; flex-wrap: wrap; gap: 4px 10px">{views}</div>'
+                f"<p>{escape(moves)}</p></div>")
 
 
 def _occupied(view: int, direction: int) -> bool:

@@ -70,13 +70,14 @@ import networkx as nx
 from .asynchronous import IDLE
 from .batches import MODELS
 from .configuration import FRAME_NAMES, apply
-from .draw import text_width
 from .epochs import Unbounded, bounds, witness_rounds, worst_epochs
 from .errors import InputError
 from .explore import Graph, Limits, SearchLimit, explore, path_to
 from .grid import MOVE_NAMES, OFFSETS, STAY
+from .html_report import page
 from .gathering_point import gathering_pair, reachable_points, scattered
 from .livelock import livelock_components
+from .picture import text_width
 from .polygon import escape_path
 
 __all__ = ["DEFAULT_MAX_STATES", "FORMATS", "LAYOUTS", "NO_DOT", "StateGraph", "WorstCase", "start_states",
@@ -741,15 +742,6 @@ def svg_text(sg: StateGraph, layout: str = "auto") -> str:
 
 # ---------------------------------------------------------------- pages and graph files
 
-STYLE = """
-body { font-family: sans-serif; margin: 2em; color: #222; }
-table { border-collapse: collapse; margin: 0.5em 0; font-size: 0.85em; }
-td, th { border: 1px solid #ccc; padding: 2px 6px; text-align: left; vertical-align: top; }
-th { background: #f4f4f4; }
-.violation { color: #c0392b; } .worst { color: #b9770e; }
-.picture { overflow: auto; border: 1px solid #eee; padding: 4px; max-height: 90vh; }
-"""
-
 LEGEND_HTML = (
     "Laid out left to right from the start, by Graphviz's <code>dot</code> (without it, in columns by BFS "
     "depth); each box is a state in its canonical coordinates "
@@ -781,18 +773,17 @@ def _state_rows(g: nx.MultiDiGraph) -> list[str]:
 
 
 def html_text(sg: StateGraph, layout: str = "auto") -> str:
-    """A self-contained page (no script, no network): the summary, the legend, the drawing
-    (:func:`svg_text` with ``layout``) and a table of every state with its edges."""
+    """A self-contained page (no script, no network; the reports' :func:`~verifier.html_report.page`):
+    the summary, the legend, the drawing (:func:`svg_text` with ``layout``) and a table of
+    every state with its edges."""
     lines = summary_lines(sg)
     head = "<tr><th>state</th><th>depth</th><th>configuration</th><th>flags</th><th>violations</th>" \
            "<th>edges: activated → successor</th></tr>"
-    return "\n".join([
-        '<!DOCTYPE html>', '<html lang="en"><head><meta charset="utf-8">',
-        f"<title>State graph: {escape(lines[0])}</title>", f"<style>{STYLE}</style></head><body>",
+    return page(f"State graph: {lines[0]}", "\n".join([
         f"<h1>State graph of {escape(sg.digraph.graph['configuration'])}</h1>",
         *(f"<p>{escape(line)}</p>" for line in lines), f"<p>{LEGEND_HTML}</p>",
         '<div class="picture">', svg_text(sg, layout), "</div>",
-        "<h2>States</h2>", "<table>", head, *_state_rows(sg.digraph), "</table>", "</body></html>", ""])
+        "<h2>States</h2>", "<table>", head, *_state_rows(sg.digraph), "</table>"]))
 
 
 def _dot_quote(text: str) -> str:

@@ -1,6 +1,7 @@
-"""The report of ``verify synthesize``: ``synthesis.html`` listing the working classes with
-their tables drawn as ``verify table`` draws them, and an epochs plot comparing them with
-the base table (Algorithm 1 for the built-in families)."""
+"""The report of ``verify synthesize``: ``synthesis.html`` (in the style of ``index.html``,
+:func:`verifier.html_report.page`) listing the working classes with their moving views
+drawn, and an epochs plot comparing them with the base table (Algorithm 1 for the built-in
+families)."""
 
 from __future__ import annotations
 
@@ -9,10 +10,11 @@ from pathlib import Path
 
 from .epochs import bounds
 from .grid import MOVE_NAMES, parse_view_key, view_key
-from .picture import LEGEND, side_by_side, view_picture
+from .html_report import html_table, page
+from .picture import SVG_LEGEND, view_svg
 from .plots import _pyplot, _save, integer_ticks
 
-__all__ = ["write_synthesis_html", "SHOWN"]
+__all__ = ["write_synthesis_html", "synthesis_html", "SHOWN"]
 
 #: Classes drawn on the page (all are in synthesis.json).
 SHOWN = 50
@@ -46,46 +48,52 @@ def _epochs_plot(doc: dict, directory: Path) -> list[str]:
 
 
 def _class_section(w: dict) -> str:
+    """A working class: its counts, its epochs per n, a link to its table, and every view
+    it moves drawn as ``verify table`` draws it (:func:`~verifier.picture.view_svg`)."""
     moving = [parse_view_key(k) for k, m in sorted(w["rules"].items()) if m != "stay"]
-    pictures = "\n".join(side_by_side([view_picture(v, MOVE_NAMES.index(w["rules"][view_key(v)]))
-                                       for v in moving])) if moving else "(every view stays)"
+    pictures = ("".join(view_svg(v, MOVE_NAMES.index(w["rules"][view_key(v)])) for v in moving)
+                if moving else "(every view stays)")
     epochs = " ".join("-" if e is None else str(e) for e in (w["worst_epochs"] or []))
     return (f'<h3 id="{escape(w["name"])}">{escape(w["name"])}</h3>'
             f"<p>{w['tables']} tables; {w['moving_views']} of the views its swarms reach move; "
             f"worst-case epochs per n: {escape(epochs) or '-'}; views that do not matter: "
             f"{len(w['dont_care_views'])}. <a href=\"synthesized/{escape(w['name'])}.json\">rule table</a></p>"
-            f"<pre>{escape(pictures)}</pre>")
+            f'<div class="views">{pictures}</div>')
+
+
+def synthesis_html(doc: dict, plots: list[str]) -> str:
+    """The page of a ``verify synthesize`` document, with the plots named in ``plots``."""
+    status = "complete" if doc["status"] == "complete" else "stopped at --limit: incomplete"
+    rows = [(f"<a href=\"#{escape(w['name'])}\">{escape(w['name'])}</a>", w["tables"], w["moving_views"],
+             escape(" ".join("-" if e is None else str(e) for e in (w["worst_epochs"] or []))))
+            for w in doc["working"][:SHOWN]]
+    base = (f"works, in class <a href=\"#{escape(doc['base_class'])}\">{escape(doc['base_class'])}</a>"
+            if doc["base_class"] else "not among the working tables")
+    parts = [
+        f"<h1>Tables of <code>{escape(doc['family'])}</code> that work for n &le; {doc['max_robots']}</h1>",
+        f"<p>{escape(', '.join(doc['properties']))} under {escape(doc['scheduler'])}, {escape(doc['agreement'])}; "
+        f"family of {doc['family_size']} tables; {doc['checked']} candidates checked, {doc['clauses']} clauses "
+        f"learned.</p>",
+        f'<p class="status {escape(doc["status"])}">{escape(status)}</p>',
+        f"<p>{doc['working_tables']} working tables in {len(doc['working'])} classes "
+        f"(a class fixes the moves of the views its swarms reach). The base table <code>{escape(doc['base'])}</code>: "
+        f"{base}.</p>",
+    ]
+    parts += [f'<p><img src="{escape(p)}" alt="worst-case epochs of the working classes"></p>'
+              for p in plots if p.endswith(".svg")]
+    parts.append("<h2>Working classes</h2>")
+    parts.append(html_table(("class", "tables", "moving views", "worst epochs per n"), rows))
+    if len(doc["working"]) > SHOWN:
+        parts.append(f"<p>The first {SHOWN} classes are drawn; all are in synthesis.json.</p>")
+    parts.append(f"<p>Views are local (up = agreed N); {escape(SVG_LEGEND)}.</p>")
+    parts += [_class_section(w) for w in doc["working"][:SHOWN]]
+    return page(f"Synthesis: {doc['family']}", "\n".join(parts))
 
 
 def write_synthesis_html(doc: dict, directory: Path) -> Path:
     """Write ``directory/synthesis.html`` (and the plot); returns the page's path."""
     directory.mkdir(parents=True, exist_ok=True)
     plots = _epochs_plot(doc, directory)
-    status = "complete" if doc["status"] == "complete" else "stopped at --limit: incomplete"
-    rows = "".join(f"<tr><td><a href=\"#{escape(w['name'])}\">{escape(w['name'])}</a></td><td>{w['tables']}</td>"
-                   f"<td>{w['moving_views']}</td><td>{escape(' '.join(map(str, w['worst_epochs'] or [])))}</td></tr>"
-                   for w in doc["working"][:SHOWN])
-    base = (f"works, in class <a href=\"#{escape(doc['base_class'])}\">{escape(doc['base_class'])}</a>"
-            if doc["base_class"] else "not among the working tables")
-    parts = [
-        "<!DOCTYPE html><html><head><meta charset=\"utf-8\">",
-        f"<title>Synthesis: {escape(doc['family'])}</title></head><body>",
-        f"<h1>Tables of {escape(doc['family'])!s} that work for n &le; {doc['max_robots']}</h1>",
-        f"<p>{escape(', '.join(doc['properties']))} under {escape(doc['scheduler'])}, {escape(doc['agreement'])}; "
-        f"family of {doc['family_size']} tables; {doc['checked']} candidates checked, {doc['clauses']} clauses "
-        f"learned, {escape(status)}. {doc['working_tables']} working tables in {len(doc['working'])} classes "
-        f"(a class fixes the moves of the views its swarms reach). The base table {escape(doc['base'])!s}: "
-        f"{base}.</p>",
-    ]
-    parts += [f'<p><img src="{escape(p)}" alt="worst-case epochs of the working classes"></p>'
-              for p in plots if p.endswith(".svg")]
-    parts.append("<table><tr><th>class</th><th>tables</th><th>moving views</th><th>worst epochs per n</th></tr>"
-                 f"{rows}</table>")
-    if len(doc["working"]) > SHOWN:
-        parts.append(f"<p>The first {SHOWN} classes are drawn; all are in synthesis.json.</p>")
-    parts.append(f"<p>Views are local (up = agreed N); {escape(LEGEND)}.</p>")
-    parts += [_class_section(w) for w in doc["working"][:SHOWN]]
-    parts.append("</body></html>")
     path = directory / "synthesis.html"
-    path.write_text("\n".join(parts) + "\n", encoding="utf-8")
+    path.write_text(synthesis_html(doc, plots), encoding="utf-8")
     return path
