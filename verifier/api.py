@@ -59,6 +59,27 @@ def _model(scheduler: str, agreement: str) -> None:
     _one_of("agreement", agreement, tuple(AGREEMENT_FRAMES))
 
 
+#: The colour of a verdict in notebook HTML (:meth:`Result._repr_html_` and the studies').
+COLOURS = {"holds": "#1e7b34", "proven": "#1e7b34", "complete": "#1e7b34", "killed": "#1e7b34",
+           "violated": "#c0392b"}
+AMBER = "#8a6d00"
+
+
+def _html_result(verdict: str, what: str, headers, rows, footer: str, colour: str | None = None) -> str:
+    """A study's notebook HTML in :meth:`Result._repr_html_`'s look: the verdict in the
+    colour of ``colour`` (default: of the verdict itself) and what was asked, a table
+    (``rows`` of cells that are HTML already), and a last line."""
+    head = "".join(f"<th>{escape(h)}</th>" for h in headers)
+    body = "".join("<tr>" + "".join(f"<td>{cell}</td>" for cell in row) + "</tr>" for row in rows)
+    shade = COLOURS.get(verdict if colour is None else colour, AMBER)
+    return (f'<div><p><b style="color: {shade}">{escape(verdict)}</b>: {escape(what)}</p>'
+            f"<table><tr>{head}</tr>{body}</table><p>{escape(footer)}</p></div>")
+
+
+def _coloured(status: str) -> str:
+    return f'<span style="color: {COLOURS.get(status, AMBER)}">{escape(status)}</span>'
+
+
 # ------------------------------------------------------------------ traces
 
 class Trace:
@@ -421,6 +442,19 @@ class MutantsResult(_Study):
         return (f"<MutantsResult of {d['algorithm']!r}: {d['killed']} of {len(d['mutants'])} killed, "
                 f"{d['survived']} survived, n <= {d['max_robots']}>")
 
+    def _repr_html_(self) -> str:
+        d = self._doc
+        dash = lambda n: "-" if n is None else str(n)
+        rows = [(escape(r["mutant"]), _coloured(r["status"]), dash(r["first_violation_n"]),
+                 *(dash(r["first_violation"][p]) for p in d["properties"]), escape(",".join(r["properties"]) or "-"))
+                for r in d["mutants"]]
+        return _html_result(f"{d['killed']} of {len(d['mutants'])} killed",
+                            f"mutants of {d['algorithm']!r}, {d['scheduler']}, {d['agreement']}, "
+                            f"n <= {d['max_robots']}, properties {', '.join(d['properties'])}",
+                            ("mutant", "status", "first n", *d["properties"], "first violated"), rows,
+                            f"{d['survived']} survived (equivalent variants, or views that need more robots), "
+                            f"{d['incomplete']} incomplete", "killed" if not d["survived"] + d["incomplete"] else "survived")
+
 
 def mutants(table="paper", *, max_robots: int, properties: Iterable[str] | None = None,
             scheduler: str = "ssync", agreement: str = "one-axis", multiplicity: bool = False,
@@ -560,6 +594,21 @@ class SynthesisResult(_Study):
         return (f"<SynthesisResult of {d['family']!r}: {d['working_tables']} working tables in "
                 f"{len(d['working'])} classes, n <= {d['max_robots']}{'' if self.complete else ', incomplete'}>")
 
+    def _repr_html_(self) -> str:
+        d = self._doc
+        rows = [(escape(w["name"]), w["tables"], w["moving_views"],
+                 escape(" ".join("-" if e is None else str(e) for e in (w["worst_epochs"] or []))))
+                for w in d["working"][:30]]
+        more = " (the first 30 shown; all in .to_json())" if len(d["working"]) > 30 else ""
+        base = f"works, in class {d['base_class']}" if d["base_class"] else "not among the working tables"
+        return _html_result("complete" if self.complete else "incomplete (stopped at its limit)",
+                            f"family {d['family']!r}, {', '.join(d['properties'])} for every swarm of n <= "
+                            f"{d['max_robots']} ({d['scheduler']}, {d['agreement']}): {d['working_tables']} working "
+                            f"tables in {len(d['working'])} classes{more}",
+                            ("class", "tables", "moving views", "worst epochs per n"), rows,
+                            f"the base table {d['base']!r}: {base}; each class's table: .tables",
+                            "complete" if self.complete else "incomplete")
+
 
 def _family(family):
     from .families import family_of, resolve_family
@@ -631,7 +680,8 @@ class ProofResult(_Study):
         return {pid: Trace(v.trace) for pid, v in self._verdicts.items() if v.trace}
 
     def write_reports(self, directory: str | Path) -> None:
-        """Write ``prove.json`` and, per violation, its trace files under ``prove/``."""
+        """Write ``prove.json``, ``prove.html`` and, per violation, its trace files under ``prove/``."""
+        from .prove_report import prove_html
         from .report import write_trace
         directory = Path(directory)
         folder = directory / "prove"
@@ -642,6 +692,8 @@ class ProofResult(_Study):
             if v.trace:
                 write_trace(v.trace, directory / self._doc["properties"][pid]["trace"][:-len(".json")])
         (directory / "prove.json").write_text(json.dumps(self._doc, indent=2) + "\n", encoding="utf-8")
+        traces = {pid: v.trace for pid, v in self._verdicts.items() if v.trace}
+        (directory / "prove.html").write_text(prove_html(self._doc, traces), encoding="utf-8")
 
     def text(self, report_dir: str = "reports") -> str:
         """What ``verify prove`` prints, naming the trace files under ``report_dir``."""
@@ -663,6 +715,19 @@ class ProofResult(_Study):
 
     def __repr__(self) -> str:
         return f"<ProofResult of {self._doc['algorithm']!r}: {self._doc['summary_line']}>"
+
+    def _repr_html_(self) -> str:
+        d = self._doc
+        statuses = {p["status"] for p in d["properties"].values()}
+        verdict = next((s for s in ("violated", "inconclusive") if s in statuses), "proven where local")
+        rows = [(escape(pid), escape(p["claim"]), _coloured(p["status"]), "-" if p["cutoff"] is None else p["cutoff"],
+                 p["patches"], f"<code>{escape(f'.traces[{pid!r}]')}</code>" if p["trace"]
+                 else escape(p["reason"] or p["argument"]))
+                for pid, p in d["properties"].items()]
+        return _html_result(verdict, f"algorithm {d['algorithm']!r}, {d['scheduler']}, {d['agreement']}, every n "
+                            "by cutoff arguments (bounded: no local argument)",
+                            ("property", "claim", "every n", "cutoff", "patches", "counterexample or argument"),
+                            rows, d["summary_line"], "proven" if verdict == "proven where local" else None)
 
 
 def _proof_document(table: RuleTable, verdicts: dict, scheduler: str, agreement: str,
