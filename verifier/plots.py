@@ -17,10 +17,15 @@ def _pyplot():
 
 def integer_ticks(ax, x: bool = True, y: bool = True) -> None:
     """Ticks at whole numbers only on the axes that count (robots, epochs, configurations):
-    a small n would otherwise get ticks such as 1.5 robots."""
+    a small n would otherwise get ticks such as 1.5 robots. An axis spanning less than two
+    units (one n) is widened to two around its middle, where the locator finds whole numbers."""
     from matplotlib.ticker import MaxNLocator
-    for wanted, axis in ((x, ax.xaxis), (y, ax.yaxis)):
+    for wanted, axis, limits in ((x, ax.xaxis, ax.set_xlim), (y, ax.yaxis, ax.set_ylim)):
         if wanted:
+            lo, hi = axis.get_view_interval()
+            if hi - lo < 2:
+                middle = round((lo + hi) / 2)
+                limits(middle - 1, middle + 1)
             axis.set_major_locator(MaxNLocator(integer=True))
 
 
