@@ -259,8 +259,8 @@ def test_reprs_are_short_and_html_parses(broken):
     assert "holds" in paper._repr_html_() and _parses(paper._repr_html_())
     assert "svg" in _parses(trace._repr_html_())
     assert ET.fromstring(trace._repr_svg_()).tag.endswith("svg")
-    assert _parses(verifier.RuleTable.paper()._repr_html_()) == ["pre"]
-    assert "001000 -&gt; SE" in verifier.RuleTable.paper()._repr_html_()
+    assert _parses(verifier.RuleTable.paper()._repr_html_()).count("svg") == 11  # a picture per moving view
+    assert "001000 → SE" in verifier.RuleTable.paper()._repr_html_()
 
 
 def test_mutants_study(capsys):
