@@ -149,14 +149,15 @@ class Panels:
                 self.top + (self.h_hi - h) * SCALE / 2)
 
     def caption(self, k: int) -> list[str]:
-        """The lines above panel ``k``: its number and step (and epoch), and where a loop closes."""
+        """The lines above panel ``k``: its number and step, its epoch (a witness), and where a
+        loop closes; one item a line, so that panels stay as narrow as their grid."""
         steps = self.doc["steps"]
-        first = f"{k}: initial" if k == 0 else f"{k}: after step {k}"
+        lines = [f"{k}: initial" if k == 0 else f"{k}: after step {k}"]
         if k and "epoch" in steps[k - 1]:
-            first += f" (epoch {steps[k - 1]['epoch']})"
+            lines.append(f"epoch {steps[k - 1]['epoch']}")
         if self.doc.get("loop_back_to") is not None and k == len(steps):
-            return [first, f"= state {self.doc['loop_back_to']} (loop)"]
-        return [first]
+            lines.append(f"= state {self.doc['loop_back_to']} (loop)")
+        return lines
 
     def mark_width(self) -> float:
         """The width of the violation's label and its margins."""

@@ -25,9 +25,11 @@ SVG_LEGEND = ("dark disc: the robot; blue disc: an occupied neighbour; grey ring
               "red arrow and ring: the move and where it goes (none: it stays)")
 
 #: Advance per character as a fraction of the font size, regular and bold: above the
-#: average of DejaVu Sans (the usual sans-serif on Linux, the widest of the common
-#: ones) over digits, punctuation and letters, so that estimates err wide.
-CHAR_WIDTH, BOLD_CHAR_WIDTH = 0.6, 0.66
+#: average of DejaVu Sans (the usual sans-serif on Linux, the widest of the common ones)
+#: over digits, capitals, punctuation and letters, so that estimates err wide (Chromium
+#: draws every text of tests/test_pictures.py's pictures at most 0.96 as wide, a
+#: property id such as "P3" the widest, long lowercase text about 0.8).
+CHAR_WIDTH, BOLD_CHAR_WIDTH = 0.64, 0.7
 
 #: The view picture: pixels from the robot to a neighbour, the discs' radii, the caption's size.
 HOP, ROBOT, CAPTION_SIZE = 26.0, 6.0, 10
