@@ -81,7 +81,8 @@ from .picture import text_width
 from .polygon import escape_path
 
 __all__ = ["DEFAULT_MAX_STATES", "FORMATS", "LAYOUTS", "NO_DOT", "StateGraph", "WorstCase", "start_states",
-           "state_graph", "graphviz_available", "render", "svg_text", "html_text", "dot_text", "graphml_text"]
+           "state_graph", "graphviz_available", "uses_dot", "render", "svg_text", "html_text", "dot_text",
+           "graphml_text"]
 
 #: States drawn at most unless ``--max-states`` says otherwise: past a few thousand a
 #: drawing of every state stops being readable.
@@ -696,12 +697,18 @@ def _legend_svg(model, y: float, counted: bool) -> tuple[list[str], float]:
     return out, x
 
 
-def _use_dot(layout: str) -> bool:
-    """Whether ``layout`` (one of :data:`LAYOUTS`) means Graphviz here."""
+def uses_dot(layout: str) -> bool:
+    """Whether ``layout`` (one of :data:`LAYOUTS`) means Graphviz here.
+
+    Raises
+    ------
+    InputError
+        ``layout`` is ``dot`` and ``dot`` is not installed.
+    """
     if layout not in LAYOUTS:
         raise ValueError(f"unknown layout {layout!r} (one of {', '.join(LAYOUTS)})")
     if layout == "dot" and not graphviz_available():
-        raise InputError(f"verify graph: --layout dot: {NO_DOT}")
+        raise InputError("verify graph: --layout dot needs Graphviz's 'dot': apt-get install graphviz")
     return layout == "dot" or (layout == "auto" and graphviz_available())
 
 
@@ -712,7 +719,7 @@ def svg_text(sg: StateGraph, layout: str = "auto") -> str:
     captions = [_captions(i, g.nodes[f"s{i}"]) for i in range(len(graph.states))]
     w, h = _box_size(graph.states, captions)
     edges = drawn_edges(g)
-    place = (dot_placement(len(graph.states), edges, w, h) if _use_dot(layout)
+    place = (dot_placement(len(graph.states), edges, w, h) if uses_dot(layout)
              else level_placement(graph, edges, w, h))
     lines = summary_lines(sg)
     legend, legend_end = _legend_svg(sg.model, 15 + 13 * len(lines) + 4, any(place.counts))

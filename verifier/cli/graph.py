@@ -10,7 +10,7 @@ from ..batches import MODELS
 from ..errors import ExitCode, InputError
 from ..grid import AGREEMENT_FRAMES, is_connected
 from ..promela import parse_configuration
-from ..state_graph import DEFAULT_MAX_STATES, FORMATS, LAYOUTS, NO_DOT, graphviz_available, render, state_graph
+from ..state_graph import DEFAULT_MAX_STATES, FORMATS, LAYOUTS, NO_DOT, render, state_graph, uses_dot
 from .common import _Parser, _positive
 
 
@@ -36,24 +36,17 @@ def _format(args) -> str:
     return args.format or SUFFIXES.get(Path(args.output or "").suffix.lower(), "svg")
 
 
-def _layout(args, fmt: str) -> str:
-    """``--layout``; ``auto`` without Graphviz falls back to levels, saying so on stderr
-    when there is a drawing to lay out."""
-    if args.layout == "auto" and not graphviz_available():
-        if fmt in ("svg", "html"):
-            print(NO_DOT, file=sys.stderr)
-        return "levels"
-    return args.layout
-
-
 def cmd_graph(args) -> int:
     table = RuleTable.resolve(args.algorithm)
     robots = _robots(args.config)
     fmt = _format(args)
-    layout = _layout(args, fmt)
+    dot = uses_dot(args.layout)
     sg = state_graph(table, robots, scheduler=args.scheduler, agreement=args.agreement,
                      max_states=args.max_states)
-    text = render(sg, fmt, layout)
+    # Said once the graph is built, so that an error stays the one line on stderr.
+    if args.layout == "auto" and not dot and fmt in ("svg", "html"):
+        print(NO_DOT, file=sys.stderr)
+    text = render(sg, fmt, "dot" if dot else "levels")
     if args.output:
         Path(args.output).write_text(text, encoding="utf-8")
         print(f"wrote {args.output}: {sg.digraph.graph['states']} states, "
@@ -66,7 +59,7 @@ def cmd_graph(args) -> int:
 def _graph_parser() -> _Parser:
     p = _Parser(prog="verify graph",
                 description="Draw the whole reachable state graph of one initial configuration: every state, "
-                            "edges labelled with the activated robots, gathered states, violations and the "
+                            "the activated robots of each edge on hover, gathered states, violations and the "
                             "worst-case schedule marked (SVG, an HTML page, or GraphML/DOT for other tools).")
     p.add_argument("--config", required=True, metavar="C,H;C,H[,COUNT];...",
                    help="the robots' vertices in doubled coordinates, e.g. '0,0;0,2;1,1'")
