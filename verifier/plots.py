@@ -24,7 +24,7 @@ def integer_ticks(ax, x: bool = True, y: bool = True) -> None:
         if wanted:
             lo, hi = axis.get_view_interval()
             if hi - lo < 2:
-                middle = round((lo + hi) / 2)
+                middle = (lo + hi) / 2
                 limits(middle - 1, middle + 1)
             axis.set_major_locator(MaxNLocator(integer=True))
 
