@@ -264,8 +264,8 @@ def test_reprs_are_short_and_html_parses(broken):
     assert "holds" in paper._repr_html_() and _parses(paper._repr_html_())
     assert "svg" in _parses(trace._repr_html_())
     assert ET.fromstring(trace._repr_svg_()).tag.endswith("svg")
-    assert _parses(verifier.RuleTable.paper()._repr_html_()) == ["pre"]
-    assert "001000 -&gt; SE" in verifier.RuleTable.paper()._repr_html_()
+    assert _parses(verifier.RuleTable.paper()._repr_html_()).count("svg") == 11  # a picture per moving view
+    assert "001000 → SE" in verifier.RuleTable.paper()._repr_html_()
 
 
 def test_mutants_study(capsys):
@@ -290,7 +290,7 @@ def test_prove_study(tmp_path, capsys):
     proof = verifier.prove("paper", agreement="direction-only")
     assert proof.statuses["P1e"] == "violated" and proof.traces["P1e"].replay().endswith("violated as claimed")
     code, out, _ = _cli(capsys, "prove", "--agreement", "direction-only", "--report-dir", str(tmp_path))
-    assert code == 1 and out == proof.text(str(tmp_path)) + f"\nreport: {tmp_path}/prove.json\n"
+    assert code == 1 and out == proof.text(str(tmp_path)) + f"\nreport: {tmp_path}/prove.html\n"
     assert _no_timings(json.loads((tmp_path / "prove.json").read_text())) == _no_timings(proof.to_json())
     assert (tmp_path / proof.to_json()["properties"]["P1e"]["trace"]).exists()
     with pytest.raises(InputError, match="no cutoff arguments under async"):

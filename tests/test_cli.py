@@ -178,7 +178,7 @@ def test_a_run_ends_with_where_its_report_is(tmp_path, capsys):
 
 def test_prove_ends_with_its_report_but_not_with_json(tmp_path, capsys):
     code, out, _ = _cli(capsys, "prove", "--report-dir", str(tmp_path))
-    assert code == 0 and out.endswith(f"\nreport: {tmp_path}/prove.json\n") and (tmp_path / "prove.json").exists()
+    assert code == 0 and out.endswith(f"\nreport: {tmp_path}/prove.html\n") and (tmp_path / "prove.html").exists()
     code, out, _ = _cli(capsys, "prove", "--report-dir", str(tmp_path), "--json")
     assert json.loads(out)["algorithm"] == "paper"
 

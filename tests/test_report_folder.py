@@ -203,8 +203,8 @@ def test_check_and_prove_share_a_folder(tmp_path):
     assert _ours(folder) == PAPER_FILES and _ours(folder, "prove") == proved
     check_files = {rel: (folder / rel).read_bytes() for rel in PAPER_FILES}
     assert main(["prove", "--report-dir", str(folder)]) == 0  # no counterexample: its traces go
-    assert _ours(folder, "prove") == ["prove.json"]
-    assert not [rel for rel in proved if rel != "prove.json" and (folder / rel).exists()]
+    assert _ours(folder, "prove") == ["prove.html", "prove.json"]
+    assert not [rel for rel in proved if rel not in ("prove.html", "prove.json") and (folder / rel).exists()]
     assert {rel: (folder / rel).read_bytes() for rel in PAPER_FILES} == check_files
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .. import RuleTable
 from ..errors import ExitCode
-from ..state_graph import DEFAULT_MAX_STATES, FORMATS, render, state_graph
+from ..state_graph import DEFAULT_MAX_STATES, FORMATS, LAYOUTS, NO_DOT, render, state_graph, uses_dot
 from .common import (
     _agreement_option,
     _algorithm_option,
@@ -31,9 +31,14 @@ def _format(args) -> str:
 def cmd_graph(args) -> int:
     table = RuleTable.resolve(args.algorithm)
     robots = _robots("verify graph", args.config)
+    fmt = _format(args)
+    dot = uses_dot(args.layout)
     sg = state_graph(table, robots, scheduler=args.scheduler, agreement=args.agreement,
                      max_states=args.max_states)
-    text = render(sg, _format(args))
+    # Said once the graph is built, so that an error stays the one line on stderr.
+    if args.layout == "auto" and not dot and fmt in ("svg", "html"):
+        print(NO_DOT, file=sys.stderr)
+    text = render(sg, fmt, "dot" if dot else "levels")
     if args.output:
         Path(args.output).write_text(text, encoding="utf-8")
         print(f"wrote {args.output}: {sg.digraph.graph['states']} states, "
@@ -46,7 +51,7 @@ def cmd_graph(args) -> int:
 def _graph_parser() -> _Parser:
     p = _Parser(prog="verify graph",
                 description="Draw the whole reachable state graph of one initial configuration: every state, "
-                            "edges labelled with the activated robots, gathered states, violations and the "
+                            "the activated robots of each edge on hover, gathered states, violations and the "
                             "worst-case schedule marked (SVG, an HTML page, or GraphML/DOT for other tools).")
     _config_option(p)
     _algorithm_option(p)
@@ -56,6 +61,9 @@ def _graph_parser() -> _Parser:
                    help="svg, html (a page), graphml or dot (default: the suffix of --output if it names "
                         "one, .gv: dot; else svg)")
     p.add_argument("--output", "-o", metavar="FILE", help="write the graph here (default: stdout)")
+    p.add_argument("--layout", choices=LAYOUTS, default="auto",
+                   help="how the drawing is laid out: dot (Graphviz, apt-get install graphviz), levels (columns "
+                        "by BFS depth), auto (dot if installed, else levels)")
     p.add_argument("--max-states", type=_positive, default=DEFAULT_MAX_STATES, metavar="K",
                    help="refuse (exit 2) a graph of more than K states")
     return p

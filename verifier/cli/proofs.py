@@ -26,7 +26,7 @@ def cmd_prove(args) -> int:
         print(json.dumps(proof.to_json(), indent=2))
     else:
         print(proof.text(args.report_dir))
-        print(f"report: {Path(args.report_dir) / 'prove.json'}")
+        print(f"report: {Path(args.report_dir) / 'prove.html'}")
     return ExitCode.VIOLATED if "violated" in proof.statuses.values() else ExitCode.HOLDS
 
 
@@ -41,5 +41,5 @@ def _prove_parser() -> _Parser:
     p.add_argument("--multiplicity", action="store_true",
                    help="patches with several robots on a vertex are initial configurations too")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
-    _report_options(p, "prove.json and each counterexample under prove/")
+    _report_options(p, "prove.json, prove.html and each counterexample under prove/")
     return p
