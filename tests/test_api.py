@@ -177,7 +177,7 @@ def test_table_errors_carry_the_cli_message(tmp_path, capsys):
         assert _cli(capsys, "table", "--algorithm", str(bad)) == (2, "", f"error: {exc.value}\n")
     with pytest.raises(verifier.TableError, match="cannot read rule table"):
         verifier.check(tmp_path / "missing.json", max_robots=2)
-    with pytest.raises(verifier.TableError, match=r"^table: missing \"rules\"$"):
+    with pytest.raises(verifier.TableError, match=r"^table: \$: 'rules' is a required property$"):
         verifier.RuleTable.from_dict({"name": "x"})
 
 

@@ -77,10 +77,10 @@ def test_a_batch_that_would_not_round_trip_is_not_saved(tmp_path):
 
 
 @pytest.mark.parametrize("damage, expected", [
-    (lambda doc: doc.pop("found"), "lacks 'found'"),
-    (lambda doc: doc.update(states="7"), "malformed 'states'"),
-    (lambda doc: doc["epochs"].update(distribution=[["1", 2]]), "malformed 'distribution'"),
-    (lambda doc: doc["found"]["L2"][0].pop("trace"), "lacks 'trace'"),
+    (lambda doc: doc.pop("found"), "$.doc: 'found' is a required property"),
+    (lambda doc: doc.update(states="7"), "$.doc.states: '7' is not of type 'integer'"),
+    (lambda doc: doc["epochs"].update(distribution=[["1", 2]]), "$.doc.epochs.distribution[0][0]: '1' is not"),
+    (lambda doc: doc["found"]["L2"][0].pop("trace"), "$.doc.found.L2[0]: 'trace' is a required"),
     (lambda doc: doc.update(initial=3), "initial configurations"),
 ])
 def test_a_record_that_is_not_a_batch_is_refused(tmp_path, damage, expected):
@@ -148,7 +148,7 @@ CORRUPTIONS = {
     "foreign key": (lambda s, n: _foreign(s, n), "written for another run"),
     "wrong format": (lambda s, n: _edit_record(s.json_path(n), lambda r: r.update(format="verifier-checkpoint/0")),
                      "expected 'verifier-checkpoint/1'"),
-    "missing doc": (lambda s, n: _edit_record(s.json_path(n), lambda r: r.pop("doc")), "field 'doc'"),
+    "missing doc": (lambda s, n: _edit_record(s.json_path(n), lambda r: r.pop("doc")), "$: 'doc' is a required property"),
     "another name": (lambda s, n: _edit_record(s.json_path(n), lambda r: r.update(name="n1-b0")), "holds record"),
     "npz missing": (lambda s, n: s.npz_path(n).unlink(), "cannot be read"),
     "npz altered": (lambda s, n: s.npz_path(n).write_bytes(s.npz_path(n).read_bytes()[:-10]), "sha256 differs"),

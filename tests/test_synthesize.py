@@ -85,13 +85,14 @@ def test_a_counterexample_depends_only_on_the_views_its_replay_reads():
 
 
 @pytest.mark.parametrize("doc, message", [
-    ({"free": {"0010": ["S"]}}, "free['0010']"),
-    ({"free": {"001000": ["up"]}}, "'up' is not a move"),
-    ({"free": {"001000": ["S", "S"]}}, "listed twice"),
-    ({"free": {}}, "non-empty"),
+    ({"free": {"0010": ["S"]}}, "$.free['0010']: key"),
+    ({"free": {"001000": ["up"]}}, "$.free['001000'][0]: 'up' is not one of"),
+    ({"free": {"001000": ["S", "S"]}}, "$.free['001000']: ['S', 'S'] has non-unique elements"),
+    ({"free": {}}, "$.free: {} should be non-empty"),
     ({"free": {"001000": ["SE"], "000010": ["SE"]}, "mirror": True}, "mirror images"),
     ({"free": {"100000": ["NE"]}, "mirror": True}, "own mirror"),
-    ({"free": {"001000": ["S"]}, "extra": 1}, "unknown top-level key"),
+    ({"free": {"001000": ["S"]}, "extra": 1}, "('extra' was unexpected)"),
+    ({"free": {"001000": ["S"]}, "name": "../up"}, "$.name: '../up' does not match"),
 ])
 def test_bad_families_are_refused_in_one_line(doc, message):
     with pytest.raises(InputError) as exc:

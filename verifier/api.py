@@ -93,7 +93,7 @@ class Trace:
         Raises
         ------
         TraceError
-            The file cannot be read or holds no trace.
+            The file cannot be read or holds no trace (docs/schemas/trace.schema.json).
         """
         from .trace import load_trace
         return cls(load_trace(path))
@@ -134,9 +134,11 @@ class Trace:
         ------
         ReplayError
             A step is not legal, or the claimed violation does not occur.
+        TraceError
+            The document is not a trace (docs/schemas/trace.schema.json).
         """
         from .replay import replay
-        return replay(self._doc)
+        return replay(self._doc, check_schema=True)
 
     def svg(self, animated: bool = False) -> str:
         """Every step side by side as SVG, or with ``animated`` one after another (SMIL)."""

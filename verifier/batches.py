@@ -223,7 +223,7 @@ class Checkpoint:
     def __init__(self, directory, spec: RunSpec, multiplicity: bool, properties, batch_size: int):
         # "digests": records of batches now carry their states' digests (older ones did not).
         self.store = CheckpointStore(directory, repr((spec, multiplicity, tuple(properties), batch_size,
-                                                      "digests")))
+                                                      "digests")), "batch_record")
 
     def load(self, n: int, i: int, initial: int | None = None) -> BatchResult | None:
         """Batch ``i`` of ``n`` if saved (of ``initial`` configurations, when given); None if not.

@@ -3,11 +3,12 @@
 A checkpoint folder may come from someone else, so loading one must not run
 code: a record is a JSON document, optionally with one ``.npz`` of plain
 numeric arrays loaded with ``allow_pickle=False``. Each record carries a
-format tag and the full sha256 key of the run that wrote it; a record that is
-present but damaged is an :class:`~verifier.errors.InputError` (one line
-naming the file), never silently recomputed or half read. Files of other kinds
-left in the folder (the ``*.pickle`` of older versions, stray ``*.tmp``) are
-ignored.
+format tag and the full sha256 key of the run that wrote it, and matches
+docs/schemas/checkpoint.schema.json (the records of :mod:`verifier.batches` hold
+finished batches); a record that is present but damaged is an
+:class:`~verifier.errors.InputError` (one line naming the file), never silently
+recomputed or half read. Files of other kinds left in the folder (the
+``*.pickle`` of older versions, stray ``*.tmp``) are ignored.
 
 >>> import tempfile
 >>> with tempfile.TemporaryDirectory() as folder:
@@ -30,6 +31,7 @@ from pathlib import Path
 import numpy
 
 from .errors import InputError
+from .schemas import problem, quote
 
 __all__ = ["CheckpointStore", "FORMAT"]
 
@@ -59,6 +61,10 @@ class CheckpointStore:
         ``<key16>-<name>.json`` (and ``.npz``), ``key16`` being the first 16 hex
         digits of the sha256 of ``key_text``; the full digest is stored inside
         each record and checked on loading.
+    definition : str, optional
+        What every record of the store is, among the ``$defs`` of
+        docs/schemas/checkpoint.schema.json (``"batch_record"``); checked on loading.
+        By default a record may hold any document.
 
     Raises
     ------
@@ -66,9 +72,10 @@ class CheckpointStore:
         If the folder cannot be created.
     """
 
-    def __init__(self, directory, key_text: str):
+    def __init__(self, directory, key_text: str, definition: str | None = None):
         self.directory = Path(directory)
         self.key = hashlib.sha256(key_text.encode()).hexdigest()
+        self.definition = definition
         try:
             self.directory.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
@@ -162,10 +169,10 @@ class CheckpointStore:
         if not isinstance(record, dict) or "format" not in record:
             raise self._refuse(path, "not a checkpoint record (no format tag)")
         if record["format"] != FORMAT:
-            raise self._refuse(path, f"format {record['format']!r}, expected {FORMAT!r}")
-        for field, kind in (("key", str), ("name", str), ("doc", dict), ("arrays", (dict, type(None)))):
-            if not isinstance(record.get(field, ...), kind):
-                raise self._refuse(path, f"missing or malformed field {field!r}")
+            raise self._refuse(path, f"format {quote(record['format'])}, expected {FORMAT!r}")
+        wrong = problem(record, "checkpoint", self.definition)
+        if wrong is not None:
+            raise self._refuse(path, f"not a checkpoint record: {wrong}")
         if record["key"] != self.key:
             raise self._refuse(path, f"written for another run (key {record['key'][:16]}..., "
                                      f"this run's is {self.key[:16]}...)")
@@ -175,9 +182,7 @@ class CheckpointStore:
         return record["doc"], arrays
 
     def _load_arrays(self, path: Path, npz: Path, meta: dict) -> dict[str, numpy.ndarray]:
-        names, digest = meta.get("names"), meta.get("sha256")
-        if not (isinstance(names, list) and all(isinstance(k, str) for k in names) and isinstance(digest, str)):
-            raise self._refuse(path, "malformed field 'arrays'")
+        names, digest = meta["names"], meta["sha256"]
         try:
             data = npz.read_bytes()
         except OSError as exc:

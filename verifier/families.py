@@ -24,7 +24,8 @@ from pathlib import Path
 
 from .errors import InputError
 from .grid import MOVE_NAMES, SE, STAY, SW, N, S, frame_move, frame_view, parse_view_key, view_key
-from .rules import RuleTable, _parse_move, json_document, paper_table, read_text, resolve_table
+from .rules import RuleTable, json_document, paper_table, read_text, resolve_table
+from .schemas import validate
 
 __all__ = ["Family", "Choice", "load_family", "resolve_family", "BUILT_IN"]
 
@@ -93,45 +94,20 @@ BUILT_IN = {"no-up": _built_in("no-up", (S, SE, SW, STAY)),
 
 
 def family_of(doc, source: str, base_dir: Path | None = None) -> Family:
-    """A family from its JSON document; :class:`InputError` (one line naming ``source``)."""
-    if not isinstance(doc, dict):
-        raise InputError(f"{source}: the top level must be an object with \"free\"")
-    unknown = sorted(set(doc) - {"name", "base", "free", "mirror"})
-    if unknown:
-        raise InputError(f"{source}: unknown top-level key {unknown[0]!r} (allowed: name, base, free, mirror)")
-    name = doc.get("name", Path(source).stem)
-    if not isinstance(name, str) or not name:
-        raise InputError(f"{source}: \"name\": {name!r} is not a non-empty string")
+    """A family from its JSON document, checked against docs/schemas/family.schema.json;
+    :class:`InputError` (one line naming ``source``). A relative ``base`` file is found
+    in ``base_dir``."""
+    validate(doc, "family", source)
     base_spec = doc.get("base", "paper")
-    if not isinstance(base_spec, str):
-        raise InputError(f"{source}: \"base\" must be \"paper\" or a rule-table file")
     if base_spec == "paper":
         base = paper_table()
     else:
         path = Path(base_spec)
         base = resolve_table(str(path if path.is_absolute() or base_dir is None else base_dir / path))
     mirror = doc.get("mirror", False)
-    if not isinstance(mirror, bool):
-        raise InputError(f"{source}: \"mirror\" must be true or false")
-    free = doc.get("free")
-    if not isinstance(free, dict) or not free:
-        raise InputError(f"{source}: \"free\" must be a non-empty object mapping views to lists of moves")
-    options: dict[int, tuple[int, ...]] = {}
-    for key, value in free.items():
-        try:
-            view = parse_view_key(key)
-        except ValueError as exc:
-            raise InputError(f"{source}: free[{key!r}]: {exc}") from None
-        if not isinstance(value, list) or not value:
-            raise InputError(f"{source}: free[{key!r}] must be a non-empty list of moves")
-        moves = []
-        for m in value:
-            move = _parse_move(m, f"free[{key!r}]", source)
-            if move in moves:
-                raise InputError(f"{source}: free[{key!r}]: {m!r} is listed twice")
-            moves.append(move)
-        options[view] = tuple(moves)
-    return Family(name, base, _choices(options, mirror, source), mirror)
+    options = {parse_view_key(key): tuple(MOVE_NAMES.index(m) for m in moves)
+               for key, moves in doc["free"].items()}
+    return Family(doc.get("name", Path(source).stem), base, _choices(options, mirror, source), mirror)
 
 
 def _choices(options: dict[int, tuple[int, ...]], mirror: bool, source: str) -> tuple[Choice, ...]:

@@ -7,13 +7,13 @@ events (:class:`verifier.trace.AsyncSwarm`).
 
 from __future__ import annotations
 
-import json
 from collections import Counter
 
+from . import schemas
 from .async_epochs import attains_async_epochs
 from .configuration import FRAME_INDEX, FRAME_NAMES
-from .grid import MOVE_NAMES, OFFSETS, S, STAY, frame_move
-from .rules import is_extreme, parse_table
+from .grid import AGREEMENT_FRAMES, MOVE_NAMES, OFFSETS, S, STAY, frame_move
+from .rules import is_extreme, table_of
 from .trace import AsyncSwarm, ReplayError, Swarm, epoch_numbers
 
 __all__ = ["replay", "ReplayError"]
@@ -137,26 +137,42 @@ def _fair_lasso(doc, history, activations, moves_taken):
     return moved and woken == set(range(len(history[0].positions)))
 
 
-def replay(doc: dict, table=None) -> str:
+def replay(doc: dict, table=None, *, check_schema: bool = False) -> str:
     """Re-execute a trace; return a one-line confirmation or raise :class:`ReplayError`.
 
-    The moves come from the trace's own algorithm, or from ``table`` (anything with
-    ``moves[view]``: :mod:`verifier.synthesize` records which views a trace reads).
+    Parameters
+    ----------
+    doc : dict
+        A trace document (docs/schemas/trace.schema.json).
+    table : optional
+        The moves to follow, anything with ``moves[view]`` (:mod:`verifier.synthesize`
+        records which views a trace reads); by default the trace's own algorithm.
+    check_schema : bool
+        Check ``doc`` against the trace schema first: for a document from outside this
+        process (:meth:`verifier.Trace.replay`, :func:`verifier.trace.load_trace` does it
+        for files). The tool's own traces skip it: it costs more than the replay itself.
+
+    Raises
+    ------
+    ReplayError
+        A step is not legal, or the trace does not show its claim (one line).
+    TraceError
+        With ``check_schema``, ``doc`` is not a trace.
     """
-    try:
-        if table is None:
-            table = parse_table(json.dumps(doc["algorithm"]), "trace algorithm")
-        robots = doc["initial"]
-        positions = [tuple(r["vertex"]) for r in robots]
-        frames = [FRAME_INDEX[r["frame"]] for r in robots]
-        if [r["robot"] for r in robots] != list(range(len(robots))):
-            raise ReplayError("robots must be named 0..n-1 in order")
-    except (KeyError, TypeError, ValueError) as exc:
-        raise ReplayError(f"malformed trace: {exc!r}") from None
-    if doc.get("scheduler") not in ("ssync", "fsync", "async"):
-        raise ReplayError(f"cannot replay scheduler {doc.get('scheduler')!r}")
-    allowed = {"one-axis": ("identity", "mirror"), "two-axis": ("identity",),
-               "direction-only": ("identity", "mirror", "flip-y", "rotate-180")}[doc["agreement"]]
+    if check_schema:
+        schemas.validate(doc, "trace", "trace")
+    if table is None:
+        table = table_of(doc["algorithm"], "trace algorithm", check_schema=False)
+    robots = doc["initial"]
+    positions = [tuple(r["vertex"]) for r in robots]
+    frames = [FRAME_INDEX[r["frame"]] for r in robots]
+    if [r["robot"] for r in robots] != list(range(len(robots))):
+        raise ReplayError("robots must be named 0..n-1 in order")
+    if doc["n"] != len(robots):
+        raise ReplayError(f"n = {doc['n']}, but the trace starts with {len(robots)} robots")
+    if any((c + h) % 2 for c, h in positions):
+        raise ReplayError("a robot starts off the grid (a vertex (c, h) has c + h even)")
+    allowed = AGREEMENT_FRAMES[doc["agreement"]]
     if any(FRAME_NAMES[f] not in allowed for f in frames):
         raise ReplayError("a robot has a frame its agreement level does not allow")
     if doc["property"] == "P5":

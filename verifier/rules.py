@@ -19,6 +19,7 @@ from .errors import InputError, TableError
 from .grid import (AGREEMENT_FRAMES, MOVE_NAMES, N, NE, NW, S, SE, STAY, SW,
                    frame_move, frame_view, parse_view_key, view_key)
 from .picture import LEGEND, side_by_side, view_picture
+from .schemas import validate
 
 __all__ = [
     "RuleTable", "is_extreme", "named_positions", "paper_move", "paper_table",
@@ -278,32 +279,17 @@ def read_text(path: str | Path, what: str, error: type[InputError] = InputError)
                     f"{getattr(exc, 'strerror', None) or exc}") from None
 
 
-def table_of(doc, source: str) -> RuleTable:
-    """Validate a rule-table document (parsed JSON); :class:`TableError` names ``source``
-    and the entry. ``name`` defaults to the stem of ``source``."""
-    if not isinstance(doc, dict):
-        raise TableError(f"{source}: the top level must be an object with \"rules\"")
-    unknown = sorted(set(doc) - {"name", "rules", "default"})
-    if unknown:
-        raise TableError(f"{source}: unknown top-level key {unknown[0]!r} "
-                         "(allowed: name, rules, default)")
-    name = doc.get("name", Path(source).stem)
-    if not isinstance(name, str) or not name:
-        raise TableError(f"{source}: \"name\": {name!r} is not a non-empty string")
-    if "rules" not in doc:
-        raise TableError(f"{source}: missing \"rules\"")
-    rules = doc["rules"]
-    if not isinstance(rules, dict):
-        raise TableError(f"{source}: \"rules\" must be an object mapping views to moves")
-    default = _parse_move(doc.get("default", "stay"), '"default"', source, TableError)
-    moves = [default] * 64
-    for key, value in rules.items():
-        try:
-            view = parse_view_key(key)
-        except ValueError as exc:
-            raise TableError(f"{source}: rules[{key!r}]: {exc}") from None
-        moves[view] = _parse_move(value, f"rules[{key!r}]", source, TableError)
-    return RuleTable(name, tuple(moves))
+def table_of(doc, source: str, *, check_schema: bool = True) -> RuleTable:
+    """The table of a rule-table document (parsed JSON), checked against
+    docs/schemas/rule-table.schema.json unless the caller did (``check_schema=False``: a
+    trace's algorithm, checked with the trace); :class:`TableError` names ``source`` and
+    the entry. ``name`` defaults to the stem of ``source``."""
+    if check_schema:
+        validate(doc, "rule-table", source)
+    moves = [_MOVE_BY_NAME[doc.get("default", "stay")]] * 64
+    for key, value in doc["rules"].items():
+        moves[parse_view_key(key)] = _MOVE_BY_NAME[value]
+    return RuleTable(doc.get("name", Path(source).stem), tuple(moves))
 
 
 def parse_table(text: str, source: str) -> RuleTable:

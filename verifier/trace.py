@@ -10,7 +10,6 @@ last step the configuration equals, up to translation, the one after step
 
 from __future__ import annotations
 
-import json
 from collections import Counter
 
 from .configuration import FRAME_NAMES
@@ -229,16 +228,15 @@ def epoch_numbers(rounds, n: int) -> list[int]:
 
 
 def load_trace(path) -> dict:
-    """A trace file's document; :class:`~verifier.errors.TraceError` (one line) if it cannot
-    be read or is not a trace."""
+    """A trace file's document, checked against docs/schemas/trace.schema.json;
+    :class:`~verifier.errors.TraceError` (one line) if it cannot be read or is not a trace."""
     from .errors import TraceError
-    try:
-        with open(path, encoding="utf-8") as fh:
-            doc = json.load(fh)
-    except (OSError, ValueError) as exc:
-        raise TraceError(f"{path}: cannot read trace: {exc}") from None
+    from .rules import json_document, read_text
+    from .schemas import validate
+    doc = json_document(read_text(path, "trace", TraceError), str(path), TraceError)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise TraceError(f"{path}: not a {FORMAT} trace")
+    validate(doc, "trace", str(path))
     return doc
 
 
