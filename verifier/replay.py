@@ -182,11 +182,24 @@ def replay(doc: dict, table=None, *, check_schema: bool = False) -> str:
     history, activations, moves_taken = _rounds(doc, table, Swarm(positions, frames), doc["steps"])
     if not _check_violation(doc, table, history, activations, moves_taken):
         raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
-    if doc["kind"] == "worst-case":
+    if _is_witness(doc):
         return (f"replayed: {len(doc['steps'])} steps, n = {len(positions)}; the schedule gathers "
                 f"in epoch {doc['epochs']} as claimed")
     return (f"replayed: {len(doc['steps'])} steps, n = {len(positions)}; "
             f"{doc['property']} ({doc['kind']}) is violated as claimed")
+
+
+def _is_witness(doc) -> bool:
+    """A worst-case witness (its claim is the epoch it gathers in), not a violation."""
+    return doc["property"] == "P4" and doc["kind"] == "worst-case"
+
+
+def _starts_step(k: int, step: dict, swarm: Swarm) -> None:
+    """Step ``k`` is numbered ``k`` and starts from a connected configuration."""
+    if step["step"] != k:
+        raise ReplayError(f"step {k} is numbered {step['step']}")
+    if not _connected(swarm.positions):
+        raise ReplayError(f"step {k} starts from a disconnected configuration")
 
 
 def _rounds(doc, table, swarm: Swarm, steps):
@@ -196,8 +209,7 @@ def _rounds(doc, table, swarm: Swarm, steps):
     n = len(swarm.positions)
     history, activations, moves_taken = [swarm.copy()], [], []
     for k, step in enumerate(steps, 1):
-        if not _connected(swarm.positions):
-            raise ReplayError(f"step {k} starts from a disconnected configuration")
+        _starts_step(k, step, swarm)
         woken = [r for entry in step["activated"] for r in entry["robots"]]
         if not woken or len(set(woken)) != len(woken) or not set(woken) <= set(range(n)):
             raise ReplayError(f"step {k}: the activated robots must be distinct, known and not none")
@@ -247,7 +259,7 @@ def _replay_async(doc, table, swarm: AsyncSwarm) -> str:
     history, events = _events(table, swarm, doc["steps"])
     if not _check_async_violation(doc, table, history, events):
         raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
-    if doc["kind"] == "worst-case":
+    if _is_witness(doc):
         return (f"replayed: {len(doc['steps'])} events, n = {len(swarm.positions)}; the schedule gathers "
                 f"in epoch {doc['epochs']} as claimed")
     return (f"replayed: {len(doc['steps'])} events, n = {len(swarm.positions)}; "
@@ -260,11 +272,10 @@ def _events(table, swarm: AsyncSwarm, steps):
         raise ReplayError("the initial configuration is not connected")
     history, events = [swarm.copy()], []
     for k, step in enumerate(steps, 1):
-        if not _connected(swarm.positions):
-            raise ReplayError(f"step {k} starts from a disconnected configuration")
-        r, kind = step.get("robot"), step.get("event")
-        if kind not in ("look", "move") or not isinstance(r, int) or not 0 <= r < len(swarm.positions):
-            raise ReplayError(f"step {k}: an event is a look or a move by a known robot")
+        _starts_step(k, step, swarm)
+        r, kind = step["robot"], step["event"]
+        if r >= len(swarm.positions):
+            raise ReplayError(f"step {k}: robot {r} is not one of the {len(swarm.positions)} robots")
         if list(swarm.positions[r]) != step["vertex"] or FRAME_NAMES[swarm.frames[r]] != step["frame"]:
             raise ReplayError(f"step {k}: robot {r} is not at {step['vertex']} with frame {step['frame']}")
         move = swarm.event(table, kind, r)
