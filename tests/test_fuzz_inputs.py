@@ -261,3 +261,27 @@ def test_a_trace_of_the_right_shape_that_does_not_replay_fails_in_one_line(corpu
     assert code == 1 and out.startswith(f"replay failed: {path}: ") and len(out.splitlines()) == 1, out
     assert expected in out, out
     assert verify("show", path)[0] == 0
+
+
+#: The crashes reported in issue #27 (a traceback, exit 1), and the one-line refusal now.
+REPORTED = {
+    "KeyError: 'property'": (lambda doc: doc.pop("property"), "$: 'property' is a required property"),
+    "TypeError: string indices must be integers": (
+        lambda doc: doc["steps"][0]["activated"].__setitem__(0, "x"), "$.steps[0].activated[0]: 'x' is not of type"),
+    "IndexError: tuple index out of range": (
+        lambda doc: doc["initial"][0].update(vertex=[0]), "$.initial[0].vertex: [0] is too short"),
+    "TypeError: unsupported operand type(s) for -: 'int' and 'str'": (
+        lambda doc: doc["initial"][0]["vertex"].__setitem__(1, "0"), "$.initial[0].vertex[1]: '0' is not of type"),
+}
+
+
+@pytest.mark.parametrize("crash", REPORTED)
+def test_the_reported_replay_crashes_are_one_line_errors(corpus, crash, tmp_path):
+    change, message = REPORTED[crash]
+    doc = json.loads(corpus["livelock"].read_text())
+    change(doc)
+    path = tmp_path / "trace.json"
+    path.write_text(json.dumps(doc))
+    for command in ("replay", "show"):
+        code, out, err = verify(command, path)
+        assert code == 2 and out == "" and err.startswith(f"error: {path}: {message}"), err
