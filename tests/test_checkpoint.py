@@ -145,10 +145,12 @@ CORRUPTIONS = {
     "empty": (lambda s, n: s.json_path(n).write_bytes(b""), "not a JSON document"),
     "not UTF-8": (lambda s, n: s.json_path(n).write_bytes(b'{"format": "\xff\xfe"}'), "not a JSON document"),
     "a list": (lambda s, n: s.json_path(n).write_text("[1, 2]"), "no format tag"),
+    "a repeated key": (lambda s, n: s.json_path(n).write_text(s.json_path(n).read_text().replace(
+        '"doc":', '"doc":{},"doc":', 1)), "duplicate key 'doc'"),
     "foreign key": (lambda s, n: _foreign(s, n), "written for another run"),
     "wrong format": (lambda s, n: _edit_record(s.json_path(n), lambda r: r.update(format="verifier-checkpoint/0")),
                      "expected 'verifier-checkpoint/1'"),
-    "missing doc": (lambda s, n: _edit_record(s.json_path(n), lambda r: r.pop("doc")), "$: 'doc' is a required property"),
+    "missing doc": (lambda s, n: _edit_record(s.json_path(n), lambda r: r.pop("doc")), "$: 'doc' is a required"),
     "another name": (lambda s, n: _edit_record(s.json_path(n), lambda r: r.update(name="n1-b0")), "holds record"),
     "npz missing": (lambda s, n: s.npz_path(n).unlink(), "cannot be read"),
     "npz altered": (lambda s, n: s.npz_path(n).write_bytes(s.npz_path(n).read_bytes()[:-10]), "sha256 differs"),

@@ -189,7 +189,8 @@ def test_the_documented_messages_are_what_verify_prints(tmp_path, outputs):
     trace = json.loads((outputs / "ssync-mutant" / "traces" / "P1-n2.json").read_text())
     del trace["steps"][0]["activated"][0]["robots"]
     (tmp_path / "trace.json").write_text(json.dumps(trace))
-    for argv, name in ((("table", "--algorithm", table), "mine.json"), (("replay", tmp_path / "trace.json"), "trace.json")):
+    for argv, name in ((("table", "--algorithm", table), "mine.json"),
+                       (("replay", tmp_path / "trace.json"), "trace.json")):
         code, out, err = _cli(*argv)
         assert code == 2 and out == "" and len(err.splitlines()) == 1
         assert err.replace(str(tmp_path / name), name).strip() in text, err

@@ -49,6 +49,16 @@ def _no_constants(name: str):
     raise ValueError(f"{name} is not JSON")
 
 
+def _no_repeats(pairs) -> dict:
+    # As for every file the tool reads: a repeated key would hide one of its values.
+    doc = dict(pairs)
+    if len(doc) < len(pairs):
+        seen: set = set()
+        repeated = next(key for key, _ in pairs if key in seen or seen.add(key))
+        raise ValueError(f"duplicate key {quote(repeated)}")
+    return doc
+
+
 class CheckpointStore:
     """Named records in one folder, for one run.
 
@@ -162,7 +172,7 @@ class CheckpointStore:
         except OSError as exc:
             raise self._refuse(path, f"cannot read: {exc.strerror or exc}") from None
         try:
-            record = json.loads(data, parse_constant=_no_constants)
+            record = json.loads(data, parse_constant=_no_constants, object_pairs_hook=_no_repeats)
         except (ValueError, RecursionError) as exc:
             # JSONDecodeError and UnicodeDecodeError are ValueErrors; truncation lands here too.
             raise self._refuse(path, f"not a JSON document ({exc})") from None
