@@ -256,3 +256,10 @@ def test_output_documents_may_gain_fields(outputs):
     assert problem(doc, "summary") is None
     doc["table"]["rules"].pop("000000")
     assert problem(doc, "summary").startswith("$.table.rules: ")
+
+
+@pytest.mark.parametrize("path", ["../x", "/etc/passwd", "traces/../../x", "traces/..", "a\\b", "x\ny", ""])
+def test_a_manifest_lists_only_files_inside_its_folder(path):
+    assert problem({"format": "verifier-manifest/1", "files": {"traces/P1-n2.json": "check"}}, "manifest") is None
+    found = problem({"format": "verifier-manifest/1", "files": {path: "check"}}, "manifest")
+    assert found is not None and found.startswith("$.files[")

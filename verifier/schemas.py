@@ -42,6 +42,7 @@ KINDS = {
     "summary": InputError,
     "proof": InputError,
     "synthesis": InputError,
+    "manifest": InputError,
 }
 
 #: Longest value quoted in a message; longer ones are cut (a message is one short line).
