@@ -5,7 +5,8 @@ The schemas ship with the package (``verifier/json_schemas/*.schema.json``; docs
 holds the same files for readers, docs/schemas.md says what each describes). A schema is as
 strict as its reader needs: a document that passes cannot make the reader fail on a
 missing key, a value of the wrong type or an index out of range; what a schema cannot say
-(the 64 views of a mirror-tied family, a trace that replays) the loaders still check after it.
+(a mirror-tied family's views, a trace that replays, a checkpoint of another run) the
+loaders still check after it.
 
 One difference from the JSON Schema standard, on purpose: an ``integer`` is a JSON number
 written without a fraction part, so ``1.0`` is no integer (the readers index lists with
@@ -24,10 +25,6 @@ import functools
 import json
 import re
 from importlib import resources
-
-import jsonschema
-from jsonschema.exceptions import best_match
-from referencing import Registry, Resource
 
 from .errors import InputError, TableError, TraceError
 
@@ -68,22 +65,22 @@ def _is_integer(checker, instance) -> bool:
     return isinstance(instance, int) and not isinstance(instance, bool)
 
 
-_Validator = jsonschema.validators.extend(
-    jsonschema.Draft202012Validator,
-    type_checker=jsonschema.Draft202012Validator.TYPE_CHECKER.redefine("integer", _is_integer))
-
-
 @functools.cache
 def _validator(kind: str, definition: str | None):
+    # Imported here: a run that reads no file does not pay for jsonschema's import.
+    import jsonschema
+    from referencing import Registry, Resource
+    draft = jsonschema.Draft202012Validator
+    checker = jsonschema.validators.extend(draft, type_checker=draft.TYPE_CHECKER.redefine("integer", _is_integer))
     # The schemas refer to each other by file name ("rule-table.schema.json#/$defs/move"),
     # as they do side by side in docs/schemas/; compiled once, a checkpoint is checked per batch.
     registry = Registry().with_resources(
         (_file(k), Resource.from_contents(schema(k))) for k in KINDS)
     if definition is None:
-        return _Validator(schema(kind), registry=registry)
+        return checker(schema(kind), registry=registry)
     if definition not in schema(kind).get("$defs", {}):
         raise ValueError(f"{_file(kind)} defines no {definition!r}")
-    return _Validator({"$ref": f"{_file(kind)}#/$defs/{definition}"}, registry=registry)
+    return checker({"$ref": f"{_file(kind)}#/$defs/{definition}"}, registry=registry)
 
 
 def _path(error) -> str:
@@ -133,6 +130,7 @@ def problem(doc, kind: str, definition: str | None = None) -> str | None:
     """What is wrong with ``doc`` as a ``kind`` document (or as the ``definition`` among
     that schema's ``$defs``), as ``<JSON path>: <message>`` (the jsonschema best match: the
     shallowest error, the first among equals); None if nothing is."""
+    from jsonschema.exceptions import best_match
     error = best_match(_validator(kind, definition).iter_errors(doc))
     return None if error is None else f"{_path(error)}: {_message(error)}"
 
