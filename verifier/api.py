@@ -115,7 +115,7 @@ class Trace:
         Raises
         ------
         TraceError
-            The file cannot be read or holds no trace.
+            The file cannot be read or holds no trace (docs/schemas/trace.schema.json).
         """
         from .trace import load_trace
         return cls(load_trace(path))
@@ -162,9 +162,11 @@ class Trace:
         ------
         ReplayError
             A step is not legal, or the claimed violation does not occur.
+        TraceError
+            The document is not a trace (docs/schemas/trace.schema.json).
         """
         from .replay import replay
-        return replay(self._doc, None if table is None else RuleTable.resolve(table))
+        return replay(self._doc, None if table is None else RuleTable.resolve(table), check_schema=True)
 
     def digest_warnings(self, table=None) -> list[str]:
         """Whether the trace was edited since it was written, or (given ``table``) recorded

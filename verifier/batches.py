@@ -226,7 +226,7 @@ class Checkpoint:
         # The table as a plain tuple (name and every move): its own repr only summarises it.
         exact = replace(spec, table=tuple(spec.table))
         self.store = CheckpointStore(directory, repr((exact, multiplicity, tuple(properties), batch_size,
-                                                      "digests")))
+                                                      "digests")), "batch_record")
 
     def load(self, n: int, i: int, initial: int | None = None) -> BatchResult | None:
         """Batch ``i`` of ``n`` if saved (of ``initial`` configurations, when given); None if not.

@@ -7,13 +7,13 @@ events (:class:`verifier.trace.AsyncSwarm`).
 
 from __future__ import annotations
 
-import json
 from collections import Counter
 
+from . import schemas
 from .async_epochs import attains_async_epochs
 from .configuration import FRAME_INDEX, FRAME_NAMES
-from .grid import MOVE_NAMES, OFFSETS, S, STAY, frame_move
-from .rules import is_extreme, parse_table
+from .grid import AGREEMENT_FRAMES, MOVE_NAMES, OFFSETS, S, STAY, frame_move
+from .rules import is_extreme, table_of
 from .trace import AsyncSwarm, ReplayError, Swarm, epoch_numbers
 
 __all__ = ["replay", "ReplayError"]
@@ -137,26 +137,42 @@ def _fair_lasso(doc, history, activations, moves_taken):
     return moved and woken == set(range(len(history[0].positions)))
 
 
-def replay(doc: dict, table=None) -> str:
+def replay(doc: dict, table=None, *, check_schema: bool = False) -> str:
     """Re-execute a trace; return a one-line confirmation or raise :class:`ReplayError`.
 
-    The moves come from the trace's own algorithm, or from ``table`` (anything with
-    ``moves[view]``: :mod:`verifier.synthesize` records which views a trace reads).
+    Parameters
+    ----------
+    doc : dict
+        A trace document (docs/schemas/trace.schema.json).
+    table : optional
+        The moves to follow, anything with ``moves[view]`` (:mod:`verifier.synthesize`
+        records which views a trace reads); by default the trace's own algorithm.
+    check_schema : bool
+        Check ``doc`` against the trace schema first: for a document from outside this
+        process (:meth:`verifier.Trace.replay`, :func:`verifier.trace.load_trace` does it
+        for files). The tool's own traces skip it: it costs more than the replay itself.
+
+    Raises
+    ------
+    ReplayError
+        A step is not legal, or the trace does not show its claim (one line).
+    TraceError
+        With ``check_schema``, ``doc`` is not a trace.
     """
-    try:
-        if table is None:
-            table = parse_table(json.dumps(doc["algorithm"]), "trace algorithm")
-        robots = doc["initial"]
-        positions = [tuple(r["vertex"]) for r in robots]
-        frames = [FRAME_INDEX[r["frame"]] for r in robots]
-        if [r["robot"] for r in robots] != list(range(len(robots))):
-            raise ReplayError("robots must be named 0..n-1 in order")
-    except (KeyError, TypeError, ValueError) as exc:
-        raise ReplayError(f"malformed trace: {exc!r}") from None
-    if doc.get("scheduler") not in ("ssync", "fsync", "async"):
-        raise ReplayError(f"cannot replay scheduler {doc.get('scheduler')!r}")
-    allowed = {"one-axis": ("identity", "mirror"), "two-axis": ("identity",),
-               "direction-only": ("identity", "mirror", "flip-y", "rotate-180")}[doc["agreement"]]
+    if check_schema:
+        schemas.validate(doc, "trace", "trace")
+    if table is None:
+        table = table_of(doc["algorithm"], "trace algorithm", check_schema=False)
+    robots = doc["initial"]
+    positions = [tuple(r["vertex"]) for r in robots]
+    frames = [FRAME_INDEX[r["frame"]] for r in robots]
+    if [r["robot"] for r in robots] != list(range(len(robots))):
+        raise ReplayError("robots must be named 0..n-1 in order")
+    if doc["n"] != len(robots):
+        raise ReplayError(f"n = {doc['n']}, but the trace starts with {len(robots)} robots")
+    if any((c + h) % 2 for c, h in positions):
+        raise ReplayError("a robot starts off the grid (a vertex (c, h) has c + h even)")
+    allowed = AGREEMENT_FRAMES[doc["agreement"]]
     if any(FRAME_NAMES[f] not in allowed for f in frames):
         raise ReplayError("a robot has a frame its agreement level does not allow")
     if doc["property"] == "P5":
@@ -166,11 +182,24 @@ def replay(doc: dict, table=None) -> str:
     history, activations, moves_taken = _rounds(doc, table, Swarm(positions, frames), doc["steps"])
     if not _check_violation(doc, table, history, activations, moves_taken):
         raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
-    if doc["kind"] == "worst-case":
+    if _is_witness(doc):
         return (f"replayed: {len(doc['steps'])} steps, n = {len(positions)}; the schedule gathers "
                 f"in epoch {doc['epochs']} as claimed")
     return (f"replayed: {len(doc['steps'])} steps, n = {len(positions)}; "
             f"{doc['property']} ({doc['kind']}) is violated as claimed")
+
+
+def _is_witness(doc) -> bool:
+    """A worst-case witness (its claim is the epoch it gathers in), not a violation."""
+    return doc["property"] == "P4" and doc["kind"] == "worst-case"
+
+
+def _starts_step(k: int, step: dict, swarm: Swarm) -> None:
+    """Step ``k`` is numbered ``k`` and starts from a connected configuration."""
+    if step["step"] != k:
+        raise ReplayError(f"step {k} is numbered {step['step']}")
+    if not _connected(swarm.positions):
+        raise ReplayError(f"step {k} starts from a disconnected configuration")
 
 
 def _rounds(doc, table, swarm: Swarm, steps):
@@ -180,8 +209,7 @@ def _rounds(doc, table, swarm: Swarm, steps):
     n = len(swarm.positions)
     history, activations, moves_taken = [swarm.copy()], [], []
     for k, step in enumerate(steps, 1):
-        if not _connected(swarm.positions):
-            raise ReplayError(f"step {k} starts from a disconnected configuration")
+        _starts_step(k, step, swarm)
         woken = [r for entry in step["activated"] for r in entry["robots"]]
         if not woken or len(set(woken)) != len(woken) or not set(woken) <= set(range(n)):
             raise ReplayError(f"step {k}: the activated robots must be distinct, known and not none")
@@ -231,7 +259,7 @@ def _replay_async(doc, table, swarm: AsyncSwarm) -> str:
     history, events = _events(table, swarm, doc["steps"])
     if not _check_async_violation(doc, table, history, events):
         raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
-    if doc["kind"] == "worst-case":
+    if _is_witness(doc):
         return (f"replayed: {len(doc['steps'])} events, n = {len(swarm.positions)}; the schedule gathers "
                 f"in epoch {doc['epochs']} as claimed")
     return (f"replayed: {len(doc['steps'])} events, n = {len(swarm.positions)}; "
@@ -244,11 +272,10 @@ def _events(table, swarm: AsyncSwarm, steps):
         raise ReplayError("the initial configuration is not connected")
     history, events = [swarm.copy()], []
     for k, step in enumerate(steps, 1):
-        if not _connected(swarm.positions):
-            raise ReplayError(f"step {k} starts from a disconnected configuration")
-        r, kind = step.get("robot"), step.get("event")
-        if kind not in ("look", "move") or not isinstance(r, int) or not 0 <= r < len(swarm.positions):
-            raise ReplayError(f"step {k}: an event is a look or a move by a known robot")
+        _starts_step(k, step, swarm)
+        r, kind = step["robot"], step["event"]
+        if r >= len(swarm.positions):
+            raise ReplayError(f"step {k}: robot {r} is not one of the {len(swarm.positions)} robots")
         if list(swarm.positions[r]) != step["vertex"] or FRAME_NAMES[swarm.frames[r]] != step["frame"]:
             raise ReplayError(f"step {k}: robot {r} is not at {step['vertex']} with frame {step['frame']}")
         move = swarm.event(table, kind, r)

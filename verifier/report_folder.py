@@ -88,7 +88,12 @@ def manifest_bytes(files: dict[str, str]) -> bytes:
 
 
 def _manifest_files(doc) -> dict[str, str]:
-    """The ``files`` of a parsed manifest; ValueError (one line) if it is not of the format."""
+    """The ``files`` of a parsed manifest; ValueError (one line) if it is not of the format
+    (docs/schemas/manifest.schema.json) or names a path outside the folder."""
+    from .schemas import problem
+    found = problem(doc, "manifest")
+    if found is not None:
+        raise ValueError(found)
     if not isinstance(doc, dict) or doc.get("format") != FORMAT:
         raise ValueError(f"not a {FORMAT} document")
     files = doc.get("files")
