@@ -33,7 +33,7 @@ from verifier.check import run  # noqa: E402
 from verifier.rules import paper_table  # noqa: E402
 
 TITLE = "## Hash-partitioned exploration on dask.distributed (`python bench/cluster.py`)"
-#: Growth of the state graph per robot for the projection (README, the n <= 12 run:
+#: Growth of the state graph per robot for the projection (docs/claims.md "How far it goes", the n <= 12 run:
 #: 25,723,625 / 4,749,762 = 5.42 states, 62,664,670 / 11,258,805 = 5.57 epoch states).
 GROWTH = 5.4
 

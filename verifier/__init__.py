@@ -1,6 +1,6 @@
 """Exhaustive model checker for oblivious robot gathering on the infinite triangular grid.
 
-The public API is what ``__all__`` lists (:mod:`verifier.api`, the README's "Python API"
+The public API is what ``__all__`` lists (:mod:`verifier.api`, docs/api.md
 and ``docs/tutorial.md``); every other module and name may change.
 
 >>> import verifier
