@@ -5,6 +5,7 @@ docs_dir: docs
 strict: true
 validation:
   anchors: warn
+  unrecognized_links: warn
 
 theme:
   name: material
