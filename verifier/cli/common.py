@@ -126,7 +126,7 @@ def _folder_name(text: str) -> str:
 def _report_options(p, what: str) -> None:
     """``--report-dir`` and ``--force`` (:mod:`verifier.report_folder`)."""
     p.add_argument("--report-dir", type=_folder_name, default="reports", metavar="DIR",
-                   help=f"write {what} into DIR (default: reports), listed in DIR/{MANIFEST}; the files "
+                   help=f"write {what} into DIR, listed in DIR/{MANIFEST}; the files "
                         f"this command wrote there last time and not now are removed, no others")
     p.add_argument("--force", action="store_true",
                    help=f"write into DIR even though it holds files and no {MANIFEST} (refused "
