@@ -23,11 +23,11 @@ References
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from ..enumerate import _lattice_window
 from ..grid import bit_of
 from . import MAX_ROBOTS
+from .jit import njit
 
 __all__ = ["animal_cells"]
 

@@ -13,7 +13,6 @@ depend on the engine; every trace is replayed before it is written.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from ..batches import BatchResult
 from ..epochs import EpochModel, witness_rounds
@@ -24,6 +23,7 @@ from .animals import animal_cells
 from .extremes import own_extremes, reachable_extremes
 from .gathering import reachable_point_counts
 from .graph import EngineMismatch, LazyGraph
+from .jit import njit
 from .keys import canonical_key, decode_key, encode_groups, pack_codes, unpack_codes
 from .model import tables_of
 from .rounds import EPOCHS, EXPANDED, FLAG_NAMES, GATHERED, STEP_NAMES

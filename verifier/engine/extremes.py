@@ -13,8 +13,8 @@ unbounded.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .jit import njit
 from .keys import code_cell, unpack_codes
 
 __all__ = ["reachable_extremes", "own_extremes", "to_root"]

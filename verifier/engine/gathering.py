@@ -11,9 +11,9 @@ two means "two or more".
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from .extremes import _compose, _inverse, _unpack_label, to_root
+from .jit import njit
 
 __all__ = ["reachable_point_counts"]
 

@@ -29,7 +29,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
+
+from .jit import njit
 
 __all__ = ["Layout", "layout", "encode_groups", "decode_key", "canonical_key", "hash_key", "OUT_OF_BOUNDS"]
 

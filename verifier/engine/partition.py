@@ -42,9 +42,9 @@ import time
 
 import numba
 import numpy as np
-from numba import njit
 
 from ..explore import SearchLimit
+from .jit import njit
 from .keys import hash_key
 from .rounds import MAX_ROUNDS
 from .search import (

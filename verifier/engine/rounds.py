@@ -24,8 +24,8 @@ the lemma): the state's flags, and for the step properties the first round
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .jit import njit
 from .keys import canonical_key, code_cell, unpack_codes
 
 __all__ = ["SSYNC", "FSYNC", "EPOCHS", "FLAG_NAMES", "STEP_NAMES", "scratch", "MAX_ROUNDS"]

@@ -9,7 +9,8 @@ reach, so a pass in increasing number sees successors first (as
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .jit import njit
 
 __all__ = ["tarjan", "members_by_component", "self_looped"]
 

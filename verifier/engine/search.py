@@ -23,9 +23,9 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
-from numba import njit, prange
 
 from ..explore import Limits, SearchLimit
+from .jit import njit, prange
 from .keys import hash_key
 from .rounds import MAX_ROUNDS, round_bound, scratch, state_rounds
 

@@ -11,8 +11,8 @@ are unbounded.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .jit import njit
 from .rounds import EXPANDED, GATHERED
 
 __all__ = ["epoch_values", "fsync_rounds"]

@@ -4,8 +4,8 @@ compiled graph (the views whose moves the exploration reads, :mod:`verifier.synt
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from .jit import njit
 from .rounds import _groups, _views, scratch
 
 __all__ = ["seen_views"]
