@@ -8,27 +8,9 @@ and ``docs/tutorial.md``); every other module and name may change.
 'holds'
 """
 
+import importlib
 import sys
 import types
-
-from . import api
-from .api import (
-    ImpossibilityResult,
-    MutantsResult,
-    ProofResult,
-    PropertyResult,
-    Result,
-    SynthesisResult,
-    Trace,
-    check,
-    impossibility,
-    mutants,
-    prove,
-    synthesize,
-)
-from .errors import InputError, SearchIncomplete, TableError, TraceError
-from .rules import RuleTable
-from .trace import ReplayError
 
 __version__ = "0.1.0"
 
@@ -39,6 +21,28 @@ __all__ = [
     "InputError", "TableError", "TraceError", "ReplayError", "SearchIncomplete",
 ]
 
+#: The module of the package defining each public name, imported at the name's first use:
+#: ``import verifier`` stays cheap (no numpy, numba or matplotlib until a check runs).
+_HOME = {**dict.fromkeys(("check", "Result", "PropertyResult", "Trace", "mutants", "MutantsResult",
+                          "impossibility", "ImpossibilityResult", "synthesize", "SynthesisResult",
+                          "prove", "ProofResult"), "api"),
+         **dict.fromkeys(("InputError", "TableError", "TraceError", "SearchIncomplete"), "errors"),
+         "RuleTable": "rules", "ReplayError": "trace"}
+
+
+def __getattr__(name: str):
+    if name not in _HOME:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{_HOME[name]}", __name__), name)
+    # Set only if still unset: importing the module ``verifier.check`` (say) sets the
+    # attribute ``check`` to that module (callable, below), which stays.
+    return globals().setdefault(name, value)
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
+
 #: Public functions that share their name with a module of the package.
 _NAMED_LIKE_MODULES = ("check", "impossibility", "mutants", "synthesize")
 
@@ -48,6 +52,7 @@ class _CallableModule(types.ModuleType):
     the function, so ``verifier.check(...)`` works whether or not the module is loaded."""
 
     def __call__(self, *args, **kwargs):
+        from . import api
         return getattr(api, self.__name__.rpartition(".")[2])(*args, **kwargs)
 
 

@@ -8,41 +8,42 @@ not offer, the library modules) and prints. ``verify --max-robots N`` is
 
 from __future__ import annotations
 
+import importlib
 import sys
 
 from ..errors import ExitCode, InputError, SearchIncomplete
 from .check import _check_parser, cmd_check
 from .common import EXIT_CODES_HELP, _trace_parser
-from .graph import _graph_parser, cmd_graph
-from .info import _enumerate_parser, _table_parser, cmd_enumerate, cmd_table
-from .studies import (
-    _impossibility_parser,
-    _mutants_parser,
-    _promela_parser,
-    cmd_export_promela,
-    cmd_impossibility,
-    cmd_mutants,
-)
-from .proofs import _prove_parser, cmd_prove
-from .synthesis import _synthesize_parser, cmd_synthesize
-from .traces import _show_parser, cmd_replay, cmd_show
 
 __all__ = ["main"]
 
 
+def _replay_parser():
+    return _trace_parser("replay", "Re-execute a trace with the simple simulator; "
+                         "exit 0 only if it is legal and shows its violation.")
+
+
+#: Each subcommand's module (in this package), parser and command, imported only when that
+#: subcommand runs: ``verify --max-robots N`` does not pay for networkx, pysat and the studies.
 SUBCOMMANDS = {
-    "enumerate": (_enumerate_parser, cmd_enumerate),
-    "table": (_table_parser, cmd_table),
-    "replay": (lambda: _trace_parser("replay", "Re-execute a trace with the simple simulator; "
-                                     "exit 0 only if it is legal and shows its violation."), cmd_replay),
-    "show": (_show_parser, cmd_show),
-    "mutants": (_mutants_parser, cmd_mutants),
-    "impossibility": (_impossibility_parser, cmd_impossibility),
-    "export-promela": (_promela_parser, cmd_export_promela),
-    "graph": (_graph_parser, cmd_graph),
-    "synthesize": (_synthesize_parser, cmd_synthesize),
-    "prove": (_prove_parser, cmd_prove),
+    "enumerate": ("info", "_enumerate_parser", "cmd_enumerate"),
+    "table": ("info", "_table_parser", "cmd_table"),
+    "replay": ("traces", _replay_parser, "cmd_replay"),
+    "show": ("traces", "_show_parser", "cmd_show"),
+    "mutants": ("studies", "_mutants_parser", "cmd_mutants"),
+    "impossibility": ("studies", "_impossibility_parser", "cmd_impossibility"),
+    "export-promela": ("studies", "_promela_parser", "cmd_export_promela"),
+    "graph": ("graph", "_graph_parser", "cmd_graph"),
+    "synthesize": ("synthesis", "_synthesize_parser", "cmd_synthesize"),
+    "prove": ("proofs", "_prove_parser", "cmd_prove"),
 }
+
+
+def _subcommand(name: str):
+    """The parser factory and the command function of subcommand ``name`` (its module imported)."""
+    module, parser, command = SUBCOMMANDS[name]
+    module = importlib.import_module(f".{module}", __name__)
+    return (parser if callable(parser) else getattr(module, parser)), getattr(module, command)
 
 
 def _top_help() -> str:
@@ -77,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
             return int(cmd_check(_check_parser().parse_args(argv)))
         if argv[0] not in SUBCOMMANDS:
             raise InputError(f"verify: unknown command {argv[0]!r} (try 'verify --help')")
-        make_parser, command = SUBCOMMANDS[argv[0]]
+        make_parser, command = _subcommand(argv[0])
         return int(command(make_parser().parse_args(argv[1:])))
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)

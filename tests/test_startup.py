@@ -1,0 +1,106 @@
+"""Start-up: what ``import verifier`` and ``verify --max-robots N`` load, and the note
+before the engine's kernels compile (printed only when numba compiles one).
+
+Each check runs in a fresh interpreter (what a process has imported is the point)."""
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+from verifier.engine.jit import NOTE
+
+ROOT = Path(__file__).parent.parent
+
+
+def _python(code: str, *args: str) -> subprocess.CompletedProcess:
+    """Run ``code`` (with ``sys.argv[1:] == args``) in a fresh interpreter on this checkout."""
+    return subprocess.run([sys.executable, "-c", textwrap.dedent(code), *args], capture_output=True,
+                          text=True, check=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+
+
+def test_import_verifier_is_light_and_every_public_name_resolves():
+    out = _python("""
+        import sys, verifier
+        heavy = ('matplotlib', 'networkx', 'distributed', 'pysat', 'numpy', 'numba', 'scipy')
+        print(sorted(m for m in heavy if m in sys.modules))
+        missing = [name for name in verifier.__all__ if getattr(verifier, name, None) is None]
+        print(missing, sorted(set(verifier.__all__) - set(dir(verifier))))
+    """).stdout
+    assert out == "[]\n[] []\n"
+
+
+def test_public_function_named_like_a_module_stays_callable():
+    out = _python("""
+        import verifier
+        before = verifier.check
+        import verifier.check
+        print(before.__module__, verifier.check("paper", max_robots=1).status, verifier.check.run.__name__)
+    """).stdout
+    assert out == "verifier.api holds run\n"
+
+
+def test_warm_check_prints_no_note_and_loads_no_other_subcommand(tmp_path):
+    code = """
+        import json, sys
+        from verifier.cli import main
+        main(['--max-robots', '2', '--report-dir', sys.argv[1], '--json'])
+        unused = ('networkx', 'distributed', 'pysat', 'verifier.state_graph', 'verifier.synthesize',
+                  'verifier.cluster', 'verifier.engine.partition', 'verifier.cli.studies')
+        print(json.dumps(sorted(m for m in unused if m in sys.modules)))
+    """
+    _python(code, str(tmp_path / "first"))  # compiles the kernels if the cache is cold
+    warm = _python(code, str(tmp_path / "again"))
+    summary, _, loaded = warm.stdout.rstrip("\n").rpartition("\n")
+    assert json.loads(summary)["status"] == "holds" and json.loads(loaded) == []
+    assert NOTE not in warm.stderr
+
+
+_KERNELS = """
+from {jit} import njit
+
+
+@njit(cache=True)
+def double(x):
+    return 2 * x
+
+
+@njit(cache=True)
+def plus_one(x):
+    return double(x) + 1
+"""
+
+#: Runs ``kernels.py`` (in the folder ``sys.argv[1]``) as a module of the engine package, or
+#: outside it, with the engine's notice listening.
+_RUN = """
+import sys
+import verifier.engine.jit
+verifier.engine.__path__.append(sys.argv[1])
+sys.path.append(sys.argv[1])
+from {package}kernels import plus_one
+print(plus_one(1), plus_one(2))
+"""
+
+
+def _run_kernels(folder: Path, package: str) -> tuple[subprocess.CompletedProcess, ...]:
+    """Two processes calling two cached kernels, with an empty numba cache at first."""
+    folder.mkdir()
+    (folder / "kernels.py").write_text(_KERNELS.format(jit="verifier.engine.jit" if package else "numba"))
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_CACHE_DIR": str(folder / "cache")}
+    code = _RUN.format(package=package)
+    return tuple(subprocess.run([sys.executable, "-c", code, str(folder)], capture_output=True, text=True,
+                                check=True, env=env) for _ in range(2))
+
+
+def test_note_once_before_compiling_an_engine_kernel_and_not_from_its_cache(tmp_path):
+    cold, warm = _run_kernels(tmp_path / "engine", "verifier.engine.")
+    assert cold.stdout == warm.stdout == "3 5\n"
+    assert cold.stderr == NOTE + "\n"  # two kernels compiled, one note; no bar off a terminal
+    assert warm.stderr == ""
+
+
+def test_no_note_for_kernels_outside_the_engine(tmp_path):
+    cold, warm = _run_kernels(tmp_path / "elsewhere", "")
+    assert cold.stdout == "3 5\n" and cold.stderr == warm.stderr == ""
