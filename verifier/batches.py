@@ -12,9 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-import multiprocessing
 from collections import Counter
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -280,6 +278,8 @@ def run_batches(spec, n, batches, wanted, blocked, jobs, checkpoint, progress, c
         for i in todo:
             done(i, check_batch(spec, n, batches[i], wanted, blocked, jobs, searcher))
         return results
+    import multiprocessing  # here: only the python engine's processes need it (start-up)
+    from concurrent.futures import ProcessPoolExecutor, as_completed
     with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork")) as pool:
         futures = {pool.submit(check_batch, spec, n, batches[i], wanted, blocked): i for i in todo}
         try:
