@@ -94,7 +94,8 @@ def _row(label: str, timings: list[list[tuple[float, float]]]) -> str:
 
 
 def _git_head(tree: str) -> str:
-    done = subprocess.run(["git", "-C", tree, "describe", "--always", "--dirty"], capture_output=True, text=True)
+    done = subprocess.run(["git", "-C", tree, "describe", "--always", "--dirty"], capture_output=True, text=True,
+                          check=False)  # not a git checkout: named by its folder
     return done.stdout.strip() or os.path.basename(os.path.abspath(tree))
 
 

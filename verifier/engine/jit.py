@@ -1,7 +1,7 @@
 """numba's ``njit`` and ``prange`` for the engine's kernels, and a note before they compile.
 
 Every kernel is compiled on its first call and cached on disk (``cache=True``); only
-the first run, or one after the engine's source changed, compiles, for about 25 s that
+the first run, or one after the engine's source changed, compiles, for about 30 s that
 would otherwise pass in silence. numba broadcasts a ``numba:compile`` event only when it
 compiles (a kernel loaded from its cache broadcasts none), so listening to it is an
 exact test of a cold cache: a warm start prints nothing, and neither does anything that
@@ -18,7 +18,7 @@ from numba.core import event
 __all__ = ["NOTE", "njit", "prange"]
 
 #: The line printed on stderr before the first kernel compiles (bench/results.md has the figures).
-NOTE = "compiling the engine once, about 25 s; later runs start in about 2 s"
+NOTE = "compiling the engine once, about 30 s; later runs start in about 2 s"
 
 
 def _kernel_name(dispatcher) -> str | None:
