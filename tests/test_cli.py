@@ -11,7 +11,7 @@ import re
 import pytest
 
 import verifier
-from verifier.cli import SUBCOMMANDS, _top_parser, cmd_check, main
+from verifier.cli import SUBCOMMANDS, _top_parser, cmd_check, main, subcommand
 from verifier.promela import CONFIGURATION_SYNTAX
 
 
@@ -25,7 +25,8 @@ def _cli(capsys, *argv):
 def _parsers():
     """(name, parser, command) for ``verify --max-robots N`` and every subcommand."""
     yield "verify", _top_parser(), cmd_check
-    for name, (make_parser, command) in SUBCOMMANDS.items():
+    for name in SUBCOMMANDS:
+        make_parser, command = subcommand(name)
         yield name, make_parser(), command
 
 
@@ -118,7 +119,7 @@ def test_animated_without_svg_is_an_error(capsys):
 
 
 def test_prove_offers_only_the_schedulers_it_accepts(capsys):
-    make_parser, _ = SUBCOMMANDS["prove"]
+    make_parser, _ = subcommand("prove")
     scheduler = next(a for a in make_parser()._actions if a.dest == "scheduler")
     assert scheduler.choices == ("ssync", "fsync")
     code, out, err = _cli(capsys, "prove", "--scheduler", "async")

@@ -12,10 +12,8 @@ from __future__ import annotations
 
 import hashlib
 import json
-import multiprocessing
 import signal
 from collections import Counter
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -283,6 +281,8 @@ def run_batches(spec, n, batches, wanted, blocked, jobs, checkpoint, progress, c
         for i in todo:
             done(i, check_batch(spec, n, batches[i], wanted, blocked, jobs, searcher))
         return results
+    import multiprocessing  # here: only the python engine's processes need it (start-up)
+    from concurrent.futures import ProcessPoolExecutor, as_completed
     with ProcessPoolExecutor(max_workers=jobs, mp_context=multiprocessing.get_context("fork"),
                              initializer=_worker_signals) as pool:
         futures = {pool.submit(_worker_batch, spec, n, batches[i], wanted, blocked): i for i in todo}
@@ -337,9 +337,9 @@ def _worker_batch(*args) -> BatchResult:
         _checking = False
 
 
-def _stop_workers(pool: ProcessPoolExecutor) -> None:
+def _stop_workers(pool) -> None:
     """Stop a pool's workers now and wait until they have left: ``shutdown`` alone would
-    let each finish the batch it checks, which may take minutes."""
+    let each finish the batch it checks, which may take minutes (``pool``: a ProcessPoolExecutor)."""
     # The workers are not public before Python 3.14 (ProcessPoolExecutor.terminate_workers).
     for process in list(pool._processes.values()):
         process.terminate()

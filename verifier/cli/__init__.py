@@ -9,6 +9,7 @@ not offer, the library modules) and prints. ``verify --max-robots N`` is
 from __future__ import annotations
 
 import contextlib
+import importlib
 import signal
 import sys
 import threading
@@ -18,35 +19,31 @@ from ..errors import ExitCode, InputError, SearchIncomplete
 from ..provenance import COMMAND_LINE, tool_version
 from .check import _check_parser, cmd_check
 from .common import _Parser
-from .graph import _graph_parser, cmd_graph
-from .info import _enumerate_parser, _table_parser, cmd_enumerate, cmd_table
-from .studies import (
-    _impossibility_parser,
-    _mutants_parser,
-    _promela_parser,
-    cmd_export_promela,
-    cmd_impossibility,
-    cmd_mutants,
-)
-from .proofs import _prove_parser, cmd_prove
-from .synthesis import _synthesize_parser, cmd_synthesize
-from .traces import _replay_parser, _show_parser, cmd_replay, cmd_show
 
 __all__ = ["main"]
 
 
+#: Each subcommand's module (in this package), parser factory and command, imported only when
+#: that subcommand runs: ``verify --max-robots N`` does not pay for networkx, pysat and the studies.
 SUBCOMMANDS = {
-    "enumerate": (_enumerate_parser, cmd_enumerate),
-    "table": (_table_parser, cmd_table),
-    "replay": (_replay_parser, cmd_replay),
-    "show": (_show_parser, cmd_show),
-    "mutants": (_mutants_parser, cmd_mutants),
-    "impossibility": (_impossibility_parser, cmd_impossibility),
-    "export-promela": (_promela_parser, cmd_export_promela),
-    "graph": (_graph_parser, cmd_graph),
-    "synthesize": (_synthesize_parser, cmd_synthesize),
-    "prove": (_prove_parser, cmd_prove),
+    "enumerate": ("info", "_enumerate_parser", "cmd_enumerate"),
+    "table": ("info", "_table_parser", "cmd_table"),
+    "replay": ("traces", "_replay_parser", "cmd_replay"),
+    "show": ("traces", "_show_parser", "cmd_show"),
+    "mutants": ("studies", "_mutants_parser", "cmd_mutants"),
+    "impossibility": ("studies", "_impossibility_parser", "cmd_impossibility"),
+    "export-promela": ("studies", "_promela_parser", "cmd_export_promela"),
+    "graph": ("graph", "_graph_parser", "cmd_graph"),
+    "synthesize": ("synthesis", "_synthesize_parser", "cmd_synthesize"),
+    "prove": ("proofs", "_prove_parser", "cmd_prove"),
 }
+
+
+def subcommand(name: str):
+    """The parser factory and the command function of subcommand ``name`` (its module imported)."""
+    module, parser, command = SUBCOMMANDS[name]
+    module = importlib.import_module(f".{module}", __name__)
+    return getattr(module, parser), getattr(module, command)
 
 
 COMMANDS_HELP = """commands (run 'verify COMMAND --help' for a command's options):
@@ -127,7 +124,7 @@ def _run(argv: list[str]) -> int:
             return int(cmd_check(_top_parser().parse_args(argv)))
         if argv[0] not in SUBCOMMANDS:
             raise InputError(f"verify: unknown command {argv[0]!r} (try 'verify --help')")
-        make_parser, command = SUBCOMMANDS[argv[0]]
+        make_parser, command = subcommand(argv[0])
         return int(command(make_parser().parse_args(argv[1:])))
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
