@@ -11,6 +11,7 @@ import re
 import pytest
 
 import verifier
+from verifier.cli import common
 from verifier.cli import SUBCOMMANDS, _top_parser, cmd_check, main, subcommand
 from verifier.promela import CONFIGURATION_SYNTAX
 
@@ -102,8 +103,9 @@ def test_every_option_has_help_showing_its_default(name, parser, command):
 
 @pytest.mark.parametrize("name, parser, command", list(_parsers()), ids=lambda x: x if isinstance(x, str) else "")
 def test_every_option_is_read_by_its_command(name, parser, command):
-    # An option its command never reads would be accepted and ignored.
-    source = inspect.getsource(inspect.getmodule(command))
+    # An option its command never reads would be accepted and ignored (the shared helpers of
+    # verifier.cli.common read some for several commands).
+    source = inspect.getsource(inspect.getmodule(command)) + inspect.getsource(common)
     for action in _options(parser) + [a for a in parser._actions if not a.option_strings]:
         assert f"args.{action.dest}" in source, (name, action.dest)
 

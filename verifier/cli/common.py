@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import json
 import re
 import sys
 import textwrap
+from pathlib import Path
 
 from tqdm import tqdm
 
@@ -211,3 +213,14 @@ def _model_options(p, properties_help: str, engine_help: str, algorithm: bool = 
     p.add_argument("--properties", type=_property_list, default=PROPERTY_IDS, metavar="P1,P2,...",
                    help=properties_help)
     p.add_argument("--engine", default="compiled", choices=ENGINES, help=engine_help)
+
+
+def _publish(study, args, page: str) -> None:
+    """Write a study's report folder and print it: one JSON document with ``--json``, else
+    its text and the page to open (``report: DIR/page``)."""
+    study.write_reports(args.report_dir, force=args.force)
+    if args.json:
+        print(json.dumps(study.to_json(), indent=2))
+    else:
+        print(study.text(args.report_dir))
+        print(f"report: {Path(args.report_dir) / page}")

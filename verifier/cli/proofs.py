@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
 
 from .. import prove
 from ..errors import ExitCode
@@ -12,6 +10,7 @@ from .common import (
     _algorithm_option,
     _check_report_folder,
     _Parser,
+    _publish,
     _report_options,
     _scheduler_option,
 )
@@ -21,12 +20,7 @@ def cmd_prove(args) -> int:
     _check_report_folder(args, "prove")
     proof = prove(args.algorithm, scheduler=args.scheduler, agreement=args.agreement,
                   multiplicity=args.multiplicity)
-    proof.write_reports(args.report_dir, force=args.force)
-    if args.json:
-        print(json.dumps(proof.to_json(), indent=2))
-    else:
-        print(proof.text(args.report_dir))
-        print(f"report: {Path(args.report_dir) / 'prove.html'}")
+    _publish(proof, args, "prove.html")
     return ExitCode.VIOLATED if "violated" in proof.statuses.values() else ExitCode.HOLDS
 
 

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import json
 import sys
-from pathlib import Path
 
 from tqdm import tqdm
 
@@ -12,7 +10,7 @@ from .. import synthesize
 from ..errors import ExitCode
 from ..families import BUILT_IN
 from ..properties import PROPERTY_IDS
-from .common import _check_report_folder, _model_options, _Parser, _positive, _report_options
+from .common import _check_report_folder, _model_options, _Parser, _positive, _publish, _report_options
 
 
 def cmd_synthesize(args) -> int:
@@ -26,12 +24,7 @@ def cmd_synthesize(args) -> int:
         found = synthesize(args.family, max_robots=args.max_robots, properties=args.properties,
                            scheduler=args.scheduler, agreement=args.agreement, multiplicity=args.multiplicity,
                            engine=args.engine, limit=args.limit, progress=progress)
-    found.write_reports(args.report_dir, force=args.force)
-    if args.json:
-        print(json.dumps(found.to_json(), indent=2))
-    else:
-        print(found.text(args.report_dir))
-        print(f"report: {Path(args.report_dir) / 'synthesis.html'}")
+    _publish(found, args, "synthesis.html")
     return ExitCode.HOLDS if found.complete else ExitCode.INCOMPLETE
 
 
