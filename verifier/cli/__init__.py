@@ -8,11 +8,14 @@ not offer, the library modules) and prints. ``verify --max-robots N`` is
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import importlib
+import os
 import signal
 import sys
 import threading
+from typing import NoReturn
 
 from ..check import interrupted
 from ..errors import ExitCode, InputError, SearchIncomplete
@@ -20,7 +23,7 @@ from ..provenance import COMMAND_LINE, tool_version
 from .check import _check_parser, cmd_check
 from .common import _Parser
 
-__all__ = ["main"]
+__all__ = ["main", "entry"]
 
 
 #: Each subcommand's module (in this package), parser factory and command, imported only when
@@ -109,6 +112,34 @@ def main(argv: list[str] | None = None) -> int:
             return _run(argv)
     finally:
         COMMAND_LINE.reset(token)
+
+
+def entry() -> NoReturn:
+    """The ``verify`` program (``[project.scripts]``, ``python -m verifier``): :func:`main`,
+    then the process ends without the interpreter's teardown.
+
+    Tearing down numba's LLVM objects and matplotlib's takes about 0.4 s, as long as the
+    rest of a small check, and is of no use once the reports are written (closed files by
+    then: each is written whole with ``write_text``). What a normal exit does that matters
+    is done here, in its order: other threads are waited for (if any non-daemon thread is
+    left, e.g. a pool's, the normal exit runs instead), the exit handlers run (tqdm,
+    multiprocessing, logging, dask register some), and stdout and stderr are flushed (a
+    pipe's output is still in the buffer). ``main`` itself returns, for tests and scripts
+    that call it in-process.
+    """
+    code = main()
+    if any(t is not threading.main_thread() and not t.daemon for t in threading.enumerate()):
+        sys.exit(code)
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        if stream is not None and not stream.closed:
+            try:
+                stream.flush()
+            except BrokenPipeError:
+                # The reader left (``verify ... | head``): as in ``main``, not an error; the
+                # status stays the run's.
+                pass
+    os._exit(code)
 
 
 def _run(argv: list[str]) -> int:
