@@ -451,9 +451,28 @@ def prove(table: RuleTable, *, scheduler: str = "ssync", agreement: str = "one-a
 
 @lru_cache(maxsize=64)
 def _statuses(moves: tuple, scheduler: str, agreement: str, multiplicity: bool) -> tuple:
-    found = prove(RuleTable("table", moves), scheduler=scheduler, agreement=agreement,
-                  multiplicity=multiplicity)
-    return tuple((pid, v.status) for pid, v in found.items())
+    """The statuses :func:`prove` gives, kept in :mod:`verifier.cache` under the table's
+    digest, the setting and the digest of the package's source (so an entry is never read
+    by other code than the one that computed it): they take 0.2 s, as long as the rest of
+    ``verify --max-robots 1`` after its imports."""
+    from .cache import key, load, store, source_digest
+    from .provenance import table_digest
+    table = RuleTable("table", moves)
+    digest = key("every-n", {"table_sha256": table_digest(table), "scheduler": scheduler,
+                             "agreement": agreement, "multiplicity": multiplicity, "code": source_digest()})
+    cached = load("every-n", digest)
+    if _is_statuses(cached):
+        return tuple(map(tuple, cached))
+    found = prove(table, scheduler=scheduler, agreement=agreement, multiplicity=multiplicity)
+    statuses = tuple((pid, v.status) for pid, v in found.items())
+    store("every-n", digest, [list(pair) for pair in statuses])
+    return statuses
+
+
+def _is_statuses(value) -> bool:
+    """Whether a cache entry's value is a list of statuses, one per property in :func:`prove`'s order."""
+    return (isinstance(value, list) and [p[0] if isinstance(p, list) and len(p) == 2 else None for p in value]
+            == list(_ORDER) and all(p[1] in STATUSES for p in value))
 
 
 def every_n(table: RuleTable, scheduler: str, agreement: str, multiplicity: bool) -> dict[str, str]:
