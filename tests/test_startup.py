@@ -104,3 +104,70 @@ def test_note_once_before_compiling_an_engine_kernel_and_not_from_its_cache(tmp_
 def test_no_note_for_kernels_outside_the_engine(tmp_path):
     cold, warm = _run_kernels(tmp_path / "elsewhere", "")
     assert cold.stdout == "3 5\n" and cold.stderr == warm.stderr == ""
+
+
+# ---------------------------------------------------------------- leaving the process
+
+def _verify(*argv: str, code: str | None = None, close_stdout: bool = False) -> subprocess.CompletedProcess:
+    """``python -m verifier ARGV`` (or ``code`` run as a script) with stdout a pipe, buffered
+    as a user's is (``PYTHONUNBUFFERED`` unset): what is still in the buffer at the end is
+    written only by the exit."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    env["PYTHONPATH"] = str(ROOT)
+    cmd = [sys.executable, "-m", "verifier", *argv] if code is None else [sys.executable, "-c",
+                                                                          textwrap.dedent(code), *argv]
+    with subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env) as child:
+        if close_stdout:
+            child.stdout.close()  # the reader left before anything was written
+            out, err = b"", child.stderr.read()
+        else:
+            out, err = child.communicate()
+        return subprocess.CompletedProcess(cmd, child.wait(), out.decode(), err.decode())
+
+
+def test_the_program_writes_its_output_and_reports_before_it_leaves(tmp_path):
+    done = _verify("--max-robots", "2", "--quiet", "--report-dir", str(tmp_path))
+    assert done.returncode == 0 and done.stdout.startswith("Result: holds.") and done.stdout.count("\n") == 1
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["summary_line"] + "\n" == done.stdout
+    assert (tmp_path / "epochs.png").read_bytes()[:4] == b"\x89PNG"
+    assert _verify("--max-robots", "0").returncode == 2
+
+
+def test_a_reader_that_left_is_not_an_error(tmp_path):
+    done = _verify("--max-robots", "2", "--report-dir", str(tmp_path), close_stdout=True)
+    assert (done.returncode, done.stderr) == (0, "")
+
+
+def test_exit_handlers_run_and_other_threads_are_waited_for():
+    code = """
+        import atexit, sys, threading, time
+        atexit.register(print, "exit handler")
+        if sys.argv[1] == "thread":
+            threading.Thread(target=lambda: (time.sleep(0.3), print("thread done"))).start()
+        sys.argv[1:] = ["--version"]
+        from verifier.cli import entry
+        entry()
+        print("not reached")
+    """
+    alone, thread = (_verify(which, code=code) for which in ("alone", "thread"))
+    version = _python("import verifier.provenance as p; print(p.tool_version())").stdout
+    assert (alone.returncode, alone.stdout) == (0, f"verify {version}exit handler\n")
+    assert (thread.returncode, thread.stdout) == (0, f"verify {version}thread done\nexit handler\n")
+
+
+def test_a_rerun_of_the_same_check_does_not_import_matplotlib(tmp_path):
+    code = """
+        import json, sys
+        from verifier.cli import main
+        main(['--max-robots', '3', '--report-dir', sys.argv[1], '--quiet'])
+        print(json.dumps('matplotlib' in sys.modules))
+    """
+    env_cache = {"VERIFIER_CACHE_DIR": str(tmp_path / "cache")}
+    first, again = (subprocess.run([sys.executable, "-c", textwrap.dedent(code), str(tmp_path / d)],
+                                   capture_output=True, text=True, check=True,
+                                   env={**os.environ, "PYTHONPATH": str(ROOT), **env_cache})
+                    for d in ("first", "again"))
+    assert first.stdout.endswith("true\n") and again.stdout.endswith("false\n")
+    for name in ("epochs.png", "epochs.svg", "epochs-distribution.png", "epochs-distribution.svg"):
+        assert (tmp_path / "first" / name).read_bytes() == (tmp_path / "again" / name).read_bytes()
