@@ -1,5 +1,6 @@
-"""Start-up: what ``import verifier`` and ``verify --max-robots N`` load, and the note
-before the engine's kernels compile (printed only when numba compiles one).
+"""Start-up: what ``import verifier`` and ``verify --max-robots N`` load, the note
+before the engine's kernels compile (printed only when numba compiles one), and how the
+program leaves (its output written, exit handlers run, no interpreter teardown).
 
 Each check runs in a fresh interpreter (what a process has imported is the point)."""
 
@@ -9,6 +10,8 @@ import subprocess
 import sys
 import textwrap
 from pathlib import Path
+
+import pytest
 
 from verifier.engine.jit import NOTE
 
@@ -137,6 +140,17 @@ def test_the_program_writes_its_output_and_reports_before_it_leaves(tmp_path):
 def test_a_reader_that_left_is_not_an_error(tmp_path):
     done = _verify("--max-robots", "2", "--report-dir", str(tmp_path), close_stdout=True)
     assert (done.returncode, done.stderr) == (0, "")
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full (Linux)")
+def test_output_that_cannot_be_written_is_reported_as_the_interpreter_does(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    with open("/dev/full", "w") as full:
+        done = subprocess.run([sys.executable, "-m", "verifier", "--max-robots", "1", "--quiet", "--report-dir",
+                               str(tmp_path)], stdout=full, stderr=subprocess.PIPE, text=True,
+                              env={**env, "PYTHONPATH": str(ROOT)})
+    assert done.returncode == 120 and "Traceback" not in done.stderr
+    assert "No space left on device" in done.stderr
 
 
 def test_exit_handlers_run_and_other_threads_are_waited_for():

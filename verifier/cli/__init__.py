@@ -139,6 +139,8 @@ def entry() -> NoReturn:
                 # The reader left (``verify ... | head``): as in ``main``, not an error; the
                 # status stays the run's.
                 pass
+            except OSError:
+                sys.exit(code)  # e.g. a full disk: the interpreter's exit reports it, as it did
     os._exit(code)
 
 
