@@ -453,8 +453,8 @@ def prove(table: RuleTable, *, scheduler: str = "ssync", agreement: str = "one-a
 def _statuses(moves: tuple, scheduler: str, agreement: str, multiplicity: bool) -> tuple:
     """The statuses :func:`prove` gives, kept in :mod:`verifier.cache` under the table's
     digest, the setting and the digest of the package's source (so an entry is never read
-    by other code than the one that computed it): they take 0.2 s, as long as the rest of
-    ``verify --max-robots 1`` after its imports."""
+    by other code than the one that computed it): computed, they add 0.2 s to every check,
+    however small."""
     from .cache import key, load, store, source_digest
     from .provenance import table_digest
     table = RuleTable("table", moves)
