@@ -7,7 +7,9 @@ timed from outside.
   not counted first: ``--runs`` runs, the median;
 - warm, new check: the numba cache warm, the result cache empty (a new folder each run):
   the first check of a table, or after the code changed;
-- warm, ``--engine python``: as warm, on the python engine (which does not import numba);
+- warm, ``--engine compiled``: as warm, forcing the compiled engine (``verify``'s default,
+  ``auto``, checks up to 5 robots on the python engine, which does not import numba; a tree
+  from before ``auto`` runs the compiled engine in both rows);
 - cold: the first run with an empty numba cache (``NUMBA_CACHE_DIR`` pointing at a new
   temporary folder, which numba then uses instead of the tree's ``__pycache__``) and an
   empty result cache, then the second run with those caches (``--cold-runs`` times each,
@@ -78,28 +80,28 @@ def whole_process(tree: str, report_dir: str, results: str, cache_dir: str | Non
 REFERENCES = {"python -c pass": "pass", 'python -c "import numba"': "import numba"}
 
 
-PYTHON_ENGINE = ("--engine", "python")
+COMPILED_ENGINE = ("--engine", "compiled")
 
 
 def warm(trees: list[str], runs: int, scratch: str) -> tuple[list, list, list, dict[str, list]]:
     """``runs`` warm timings of each tree, in turn, after one run each that is not counted:
-    with the result cache that run filled, with an empty one, and on the python engine; and
+    with the result cache that run filled, with an empty one, and on the compiled engine; and
     of the load references."""
     dirs = [os.path.join(scratch, f"warm-{i}") for i in range(len(trees))]
     results = [os.path.join(scratch, f"results-{i}") for i in range(len(trees))]
     for tree, d, r in zip(trees, dirs, results):
         whole_process(tree, d, r)
-        whole_process(tree, d, r, options=PYTHON_ENGINE)
-    timings, new, python = [[] for _ in trees], [[] for _ in trees], [[] for _ in trees]
+        whole_process(tree, d, r, options=COMPILED_ENGINE)
+    timings, new, compiled = [[] for _ in trees], [[] for _ in trees], [[] for _ in trees]
     references = {label: [] for label in REFERENCES}
     for run in range(runs):
         for i, (tree, d, r) in enumerate(zip(trees, dirs, results)):
             timings[i].append(whole_process(tree, d, r))
             new[i].append(whole_process(tree, d, os.path.join(scratch, f"new-{i}-{run}")))
-            python[i].append(whole_process(tree, d, r, options=PYTHON_ENGINE))
+            compiled[i].append(whole_process(tree, d, r, options=COMPILED_ENGINE))
         for label, code in REFERENCES.items():
             references[label].append(_child([sys.executable, "-c", code], _env(TREE), scratch))
-    return timings, new, python, references
+    return timings, new, compiled, references
 
 
 def cold(trees: list[str], runs: int, scratch: str) -> list[list[tuple[tuple[float, float], tuple[float, float]]]]:
@@ -146,7 +148,7 @@ def main() -> None:
     trees = [TREE] + ([os.path.abspath(args.against)] if args.against else [])
     names = [_git_head(t) for t in trees]
     with tempfile.TemporaryDirectory(prefix="verify-startup-") as scratch:
-        warm_t, new_t, python_t, references = warm(trees, args.runs, scratch)
+        warm_t, new_t, compiled_t, references = warm(trees, args.runs, scratch)
         cold_t = cold(trees, args.cold_runs, scratch)
     header = ["what"] + [f"{n} {kind}" for n in names for kind in ("wall s", "cpu s")]
     if len(trees) == 2:
@@ -160,7 +162,7 @@ def main() -> None:
     print("|" + "---|" * len(header))
     print(_row(f"warm ({args.runs} runs)", warm_t))
     print(_row(f"warm, new check: empty result cache ({args.runs})", new_t))
-    print(_row(f"warm, `--engine python` ({args.runs})", python_t))
+    print(_row(f"warm, `--engine compiled` ({args.runs})", compiled_t))
     print(_row(f"cold: first run, empty numba cache ({args.cold_runs})", [[c[0] for c in t] for t in cold_t]))
     print(_row(f"cold: second run ({args.cold_runs})", [[c[1] for c in t] for t in cold_t]))
     for label, t in references.items():

@@ -393,8 +393,10 @@ def check(table="paper", *, max_robots: int, scheduler: str = "ssync", agreement
         Also start from n robots on fewer than n vertices.
     properties : iterable of str, optional
         The properties to check (docs/spec.md §7 ids); all by default, the others are "not checked".
-    engine : {"compiled", "python"}, optional
-        ``compiled`` by default; ASYNC always runs on the python engine.
+    engine : {"auto", "compiled", "python"}, optional
+        ``auto`` by default: the python engine up to 5 robots (the search is then shorter
+        than the compiled engine's start) and without a cluster, the compiled one beyond;
+        both write the same reports. ASYNC always runs on the python engine.
     jobs : int, optional
         Threads of the compiled engine, or processes of the python one (default: all
         cores); results do not depend on it.
@@ -432,13 +434,13 @@ def check(table="paper", *, max_robots: int, scheduler: str = "ssync", agreement
     >>> verifier.check("paper", max_robots=2, agreement="direction-only").status
     'violated'
     """
-    from .check import ENGINES, run
+    from .check import ENGINES, resolve_engine, run
     from .engine import MAX_ROBOTS
 
     rules = RuleTable.resolve(table)
-    engine = engine or "compiled"
     _model(scheduler, agreement)
-    _one_of("engine", engine, ENGINES)
+    _one_of("engine", engine or "auto", ("auto", *ENGINES))
+    engine = resolve_engine(engine or "auto", max_robots, cluster)
     checked = _properties(properties)
     if max_robots < 1:
         raise ValueError(f"max_robots must be at least 1, not {max_robots}")

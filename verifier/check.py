@@ -36,7 +36,7 @@ from .provenance import provenance, started_now
 from .rules import RuleTable
 from .scans import InternalError, Violation
 
-__all__ = ["Violation", "RunResult", "run", "interrupted", "MODELS", "ENGINES", "BATCH_SIZE", "property_rows",
+__all__ = ["Violation", "RunResult", "run", "interrupted", "resolve_engine", "AUTO_PYTHON_UP_TO", "MODELS", "ENGINES", "BATCH_SIZE", "property_rows",
            "InternalError", "RunSpec", "BatchResult", "Checkpoint", "check_batch"]
 
 
@@ -185,6 +185,22 @@ def interrupted(exc: KeyboardInterrupt) -> str:
     """``interrupted``, naming the signal when there is one (``verify`` raises
     KeyboardInterrupt("SIGTERM") on SIGTERM and SIGHUP; Ctrl-C gives none)."""
     return f"interrupted by {exc}" if str(exc) else "interrupted"
+
+
+#: Up to this many robots ``engine="auto"`` (``verify``'s default) checks on the python engine:
+#: its whole search then takes less time than numba's start (about 0.9 s warm), and both
+#: engines write the same reports (tests/test_engines.py). Measured: ``verify --max-robots 5``
+#: warm, 0.50 s whole process on the python engine against 1.19 s on the compiled one; at 6
+#: robots the two are even (1.07 s against 1.13 s).
+AUTO_PYTHON_UP_TO = 5
+
+
+def resolve_engine(engine: str, max_robots: int, cluster=None) -> str:
+    """The engine ``engine`` names: ``auto`` is the python engine for small searches (up to
+    :data:`AUTO_PYTHON_UP_TO` robots, no cluster), the compiled one otherwise."""
+    if engine != "auto":
+        return engine
+    return "python" if max_robots <= AUTO_PYTHON_UP_TO and cluster is None else "compiled"
 
 
 def _settled(result: RunResult) -> bool:

@@ -9,7 +9,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from .. import check
-from ..check import BATCH_SIZE
+from ..check import AUTO_PYTHON_UP_TO, BATCH_SIZE, ENGINES
 from ..errors import ExitCode
 from .common import (
     EXIT_CODES_HELP,
@@ -62,8 +62,10 @@ def _check_parser() -> _Parser:
     p = _Parser(prog="verify", description="Exhaustively check a gathering algorithm for every "
                 "connected swarm of up to N robots.", epilog=EXIT_CODES_HELP)
     _model_options(p, "check only these; the rest are 'not checked'",
-                   "compiled (numba kernels) or python (the readable reference path); "
-                   "ASYNC always runs on the python engine")
+                   "compiled (numba kernels), python (the readable reference path), or auto: python "
+                   f"up to {AUTO_PYTHON_UP_TO} robots without --cluster (shorter than the compiled "
+                   "engine's start), compiled beyond; the reports are the same; ASYNC always runs on "
+                   "the python engine", engines=("auto", *ENGINES))
     _report_options(p, "index.html, summary.json, summary.md, traces/ and the epoch plots")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     p.add_argument("--quiet", action="store_true", help="print only the summary line")

@@ -198,10 +198,12 @@ def _robots(prog: str, text: str) -> list[tuple[int, int]]:
     return robots
 
 
-def _model_options(p, properties_help: str, engine_help: str, algorithm: bool = True):
+def _model_options(p, properties_help: str, engine_help: str, algorithm: bool = True,
+                   engines=("compiled", *[e for e in ENGINES if e != "compiled"])):
     """The options that say what is checked: robots, algorithm (unless not ``algorithm``:
     ``verify synthesize`` searches a family instead), scheduler, agreement, multiplicity,
-    properties, engine (``verify``, ``verify mutants`` and ``verify synthesize``)."""
+    properties, engine (``verify``, ``verify mutants`` and ``verify synthesize``): ``engines``
+    are the choices, the first the default."""
     p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N",
                    help="check every swarm of n = 1..N robots")
     if algorithm:
@@ -212,7 +214,7 @@ def _model_options(p, properties_help: str, engine_help: str, algorithm: bool = 
                    help="also start from n robots on k < n vertices (every vertex holding one or more)")
     p.add_argument("--properties", type=_property_list, default=PROPERTY_IDS, metavar="P1,P2,...",
                    help=properties_help)
-    p.add_argument("--engine", default="compiled", choices=ENGINES, help=engine_help)
+    p.add_argument("--engine", default=engines[0], choices=engines, help=engine_help)
 
 
 def _publish(study, args, page: str) -> None:
