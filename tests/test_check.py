@@ -259,3 +259,20 @@ def test_an_unreachable_cluster_is_an_input_error(capsys, tmp_path):
     pytest.importorskip("distributed")
     assert main(["--max-robots", "2", "--cluster", "tcp://127.0.0.1:9", "--report-dir", str(tmp_path)]) == 2
     assert "cannot connect" in capsys.readouterr().err
+
+
+def test_the_auto_engine_is_python_for_small_runs_with_the_compiled_engines_reports(tmp_path):
+    from verifier.check import AUTO_PYTHON_UP_TO, resolve_engine
+    assert resolve_engine("auto", AUTO_PYTHON_UP_TO) == "python"
+    assert resolve_engine("auto", AUTO_PYTHON_UP_TO + 1) == "compiled"
+    assert resolve_engine("auto", 2, cluster=object()) == "compiled"
+    assert [resolve_engine(e, 2) for e in ("compiled", "python")] == ["compiled", "python"]
+    table = write_table(tmp_path, {"name": "b", "rules": {**paper_rules(), "001110": "stay"}})
+    for engine in ("auto", "compiled"):
+        assert main(["--max-robots", str(AUTO_PYTHON_UP_TO), "--algorithm", table, "--engine", engine,
+                     "--report-dir", str(tmp_path / engine), "--quiet"]) == 1
+    assert _without_timings(tmp_path / "auto" / "summary.json") == _without_timings(tmp_path / "compiled" / "summary.json")
+    names = sorted(p.name for p in (tmp_path / "auto" / "traces").iterdir())
+    assert names == sorted(p.name for p in (tmp_path / "compiled" / "traces").iterdir())
+    for name in names:
+        assert _trace_bytes(tmp_path / "auto" / "traces" / name) == _trace_bytes(tmp_path / "compiled" / "traces" / name)
