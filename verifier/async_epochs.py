@@ -98,9 +98,9 @@ from .configuration import IDENTITY, apply, vertices
 from .epochs import Unbounded, _next_on_witness, epoch_values
 from .explore import Graph, Limits, explore
 from .grid import OFFSETS, STAY, view_at
-from .trace import AsyncSwarm, swarm_of_state
+from .trace import AsyncSwarm, event_epochs, swarm_of_state
 
-__all__ = ["AsyncEpochModel", "Unbounded", "worst_async_epochs", "witness_events", "event_epochs",
+__all__ = ["AsyncEpochModel", "Unbounded", "worst_async_epochs", "witness_events",
            "attains_async_epochs"]
 
 
@@ -275,29 +275,6 @@ def witness_events(model, graph: Graph, values, component_of, start_index: int):
         if ended != full:
             raise AssertionError("witness construction and the ASYNC epoch graph disagree on an epoch boundary")
     return start, events, boundaries
-
-
-def event_epochs(events, n: int) -> list[int]:
-    """The epoch (shortest runs of events in which every robot completes a cycle, back to
-    back from the first event) of each event ``(kind, robot, move)``: a Move, or a Look
-    whose move is ``stay``, completes its robot's cycle.
-
-    Examples
-    --------
-    Robot 0 sees ``stay`` (6), robot 1 records S (3) and performs it; robot 0's next
-    Look is in epoch 2.
-
-    >>> event_epochs([("look", 0, 6), ("look", 1, 3), ("move", 1, 3), ("look", 0, 6)], 2)
-    [1, 1, 1, 2]
-    """
-    numbers, epoch, completed = [], 1, set()
-    for kind, r, move in events:
-        numbers.append(epoch)
-        if kind == "move" or move == STAY:
-            completed.add(r)
-        if len(completed) == n:
-            epoch, completed = epoch + 1, set()
-    return numbers
 
 
 def attains_async_epochs(doc: dict, history, events) -> bool:

@@ -18,7 +18,7 @@ from .picture import grid_lines
 from .rules import RuleTable, table_document
 
 __all__ = ["Swarm", "AsyncSwarm", "build_trace", "trace_text", "load_trace", "ReplayError", "FORMAT",
-           "epoch_numbers", "swarm_of_state", "pick_robots", "schedules"]
+           "epoch_numbers", "event_epochs", "swarm_of_state", "pick_robots", "schedules"]
 
 FORMAT = "verifier-trace/1"
 UNITS = "doubled coordinates (c, h): x = c*sqrt(3)/2, y = h/2; one hop = 1 column or 2 heights"
@@ -199,7 +199,6 @@ def _steps(table: RuleTable, scheduler: str, start: Swarm, rounds, with_epochs: 
         if with_epochs:
             steps[-1]["epoch"] = epoch_of[k - 1]
     if with_epochs and scheduler == "async":
-        from .async_epochs import event_epochs  # imported here: that module builds on this one
         for step, epoch in zip(steps, event_epochs(events, len(start.positions))):
             step["epoch"] = epoch
     return steps, swarm
@@ -224,6 +223,29 @@ def epoch_numbers(rounds, n: int) -> list[int]:
         seen.update(activated)
         if len(seen) == n:
             epoch, seen = epoch + 1, set()
+    return numbers
+
+
+def event_epochs(events, n: int) -> list[int]:
+    """The epoch (shortest runs of events in which every robot completes a cycle, back to
+    back from the first event) of each event ``(kind, robot, move)``: a Move, or a Look
+    whose move is ``stay``, completes its robot's cycle.
+
+    Examples
+    --------
+    Robot 0 sees ``stay`` (6), robot 1 records S (3) and performs it; robot 0's next
+    Look is in epoch 2.
+
+    >>> event_epochs([("look", 0, 6), ("look", 1, 3), ("move", 1, 3), ("look", 0, 6)], 2)
+    [1, 1, 1, 2]
+    """
+    numbers, epoch, completed = [], 1, set()
+    for kind, r, move in events:
+        numbers.append(epoch)
+        if kind == "move" or move == STAY:
+            completed.add(r)
+        if len(completed) == n:
+            epoch, completed = epoch + 1, set()
     return numbers
 
 
