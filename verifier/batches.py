@@ -14,15 +14,13 @@ import hashlib
 import json
 import signal
 from collections import Counter
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 
 import numpy as np
 
-from .asynchronous import AsyncModel
 from .checkpoint import CheckpointStore
-from .explore import Limits, explore
-from .fsync import FsyncModel
-from .rules import RuleTable
+from .explore import explore
+from .run_spec import ENGINES, MODELS, BatchResult, RunSpec
 from .scans import (
     Finder,
     InternalError,
@@ -33,43 +31,12 @@ from .scans import (
     scan_polygon,
     scan_states,
 )
-from .ssync import SsyncModel
 
 __all__ = ["RunSpec", "BatchResult", "check_batch", "MODELS", "ENGINES", "BATCH_SIZE", "Checkpoint",
            "run_batches", "merge_epochs", "NO_EPOCHS", "distinct_states", "state_digests"]
 
 NO_EPOCHS = {"worst_epochs": None, "worst_epochs_configuration": None, "fsync_worst_rounds": None,
              "epoch_states": None}
-
-
-@dataclass(frozen=True)
-class RunSpec:
-    """Everything a batch needs to rebuild the model in another process."""
-
-    table: RuleTable
-    scheduler: str
-    agreement: str
-    symmetry: bool
-    measure_epochs: bool
-    limits: Limits
-    engine: str = "python"
-    multiplicity: bool = False
-
-    def model(self):
-        return MODELS[self.scheduler](self.table, self.agreement, self.symmetry)
-
-
-@dataclass
-class BatchResult:
-    initial: int
-    states: int
-    transitions: int
-    found: dict
-    epochs: dict | None
-    #: One row per state the batch stored (its key, or a 128-bit digest of a python
-    #: state), so that a run of several batches can count distinct states; None for a
-    #: whole n explored as one graph.
-    digests: np.ndarray | None = field(default=None, compare=False, repr=False)
 
 
 def state_digests(states) -> np.ndarray:
@@ -120,14 +87,6 @@ def check_batch(spec: RunSpec, n: int, initial: list | None, wanted: frozenset, 
         del graph  # the epoch graph is the larger one; let the state graph go first
         epochs = batch_epochs(finder, model, initial, n, spec.limits)
     return BatchResult(len(initial), *sizes, finder.found, epochs, digests)
-
-
-MODELS = {"ssync": SsyncModel, "fsync": FsyncModel, "async": AsyncModel}
-
-#: The engines (``--engine``): the compiled one (numba kernels, :mod:`verifier.engine`) and
-#: the python one (the readable path and the oracle); ASYNC runs on the python engine.
-ENGINES = ("compiled", "python")
-
 
 
 #: Initial configurations per batch. Batches are explored independently (states reachable

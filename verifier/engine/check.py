@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..batches import BatchResult
 from ..epochs import EpochModel, witness_rounds
 from ..explore import Limits, path_to
+from ..run_spec import BatchResult
 from ..scans import Finder, epochs_record, record_escape, record_livelock, record_pair
 from ..trace import swarm_of_state
 from .animals import animal_cells
