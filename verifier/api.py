@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Callable, Iterable, NamedTuple
 
 from .errors import InputError
-from .provenance import provenance, started_now
+from .provenance import provenance, stamp, started_now
 from .rules import RuleTable
 
 __all__ = ["check", "Result", "PropertyResult", "Trace", "mutants", "MutantsResult", "impossibility",
@@ -70,11 +70,10 @@ def _html_result(verdict: str, what: str, headers, rows, footer: str, colour: st
     """A study's notebook HTML in :meth:`Result._repr_html_`'s look: the verdict in the
     colour of ``colour`` (default: of the verdict itself) and what was asked, a table
     (``rows`` of cells that are HTML already), and a last line."""
-    head = "".join(f"<th>{escape(h)}</th>" for h in headers)
-    body = "".join("<tr>" + "".join(f"<td>{cell}</td>" for cell in row) + "</tr>" for row in rows)
+    from .html_report import html_table
     shade = COLOURS.get(verdict if colour is None else colour, AMBER)
     return (f'<div><p><b style="color: {shade}">{escape(verdict)}</b>: {escape(what)}</p>'
-            f"<table><tr>{head}</tr>{body}</table><p>{escape(footer)}</p></div>")
+            f"{html_table(headers, rows)}<p>{escape(footer)}</p></div>")
 
 
 def _coloured(status: str) -> str:
@@ -830,7 +829,5 @@ def prove(table="paper", *, scheduler: str = "ssync", agreement: str = "one-axis
     verdicts = judge(rules, scheduler=scheduler, agreement=agreement, multiplicity=multiplicity)
     doc = _proof_document(rules, verdicts, scheduler, agreement, multiplicity)
     doc["provenance"] = provenance(rules, started)
-    for v in verdicts.values():
-        if v.trace:
-            v.trace["provenance"] = dict(doc["provenance"])
+    stamp([v.trace for v in verdicts.values() if v.trace], doc["provenance"])
     return ProofResult(doc, verdicts)

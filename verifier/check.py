@@ -32,7 +32,7 @@ from .batches import (
 from .errors import WorkerLost
 from .explore import Limits, SearchLimit
 from .properties import PROPERTIES, PROPERTY_IDS
-from .provenance import provenance, started_now
+from .provenance import provenance, stamp, started_now
 from .rules import RuleTable
 from .scans import InternalError, Violation
 
@@ -172,13 +172,9 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
 
 def _record_provenance(result: RunResult) -> None:
     """Every trace of the run records where it came from (docs/spec.md §8, §11)."""
-    if not result.violations and not result.witness:
-        return
-    origin = result.provenance
-    for v in result.violations.values():
-        v.trace["provenance"] = dict(origin)
-    if result.witness:
-        result.witness["provenance"] = dict(origin)
+    traces = [v.trace for v in result.violations.values()] + ([result.witness] if result.witness else [])
+    if traces:
+        stamp(traces, result.provenance)
 
 
 def interrupted(exc: KeyboardInterrupt) -> str:

@@ -15,6 +15,7 @@ from html import escape
 from pathlib import Path
 
 from .draw import trace_svg
+from .provenance import command_text
 from .trace import schedules
 
 __all__ = ["index_html", "trace_html", "page", "status_span", "html_table", "trace_section", "STYLE"]
@@ -52,10 +53,9 @@ def status_span(text: str) -> str:
 def _provenance_section(doc: dict) -> str:
     """What the run was made from (docs/spec.md §11): versions, command, digest, the table."""
     prov = doc["provenance"]
-    command = " ".join(prov["command_line"]) if prov["command_line"] is not None else "(Python API)"
     rows = [("rule table", f"<code>{escape(doc['algorithm'])}</code>, SHA-256 <code>{escape(prov['table_sha256'])}</code>"),
             ("tool", f"verifier {escape(prov['version'])}"),
-            ("command line", f"<code>{escape(command)}</code>"),
+            ("command line", f"<code>{escape(command_text(prov))}</code>"),
             ("libraries", f"Python {escape(prov['python'])}, numpy {escape(prov['numpy'])}, "
                           f"numba {escape(prov['numba'])}"),
             ("started (UTC)", escape(prov["started_utc"]))]

@@ -25,7 +25,8 @@ from datetime import datetime, timezone
 from functools import lru_cache
 from importlib import metadata
 
-__all__ = ["table_digest", "provenance", "started_now", "tool_version", "COMMAND_LINE"]
+__all__ = ["table_digest", "provenance", "started_now", "tool_version", "command_text", "stamp",
+           "digest_warnings", "COMMAND_LINE"]
 
 #: The command line of the ``verify`` invocation in progress (set by :func:`verifier.cli.main`);
 #: ``None`` for calls from the Python API.
@@ -75,6 +76,17 @@ def provenance(table, started_utc: str, command_line=None) -> dict:
             "table_sha256": table_digest(table), "started_utc": started_utc}
 
 
+def command_text(origin: dict) -> str:
+    """The command line of a ``provenance`` object as a person reads it."""
+    return "(Python API)" if origin["command_line"] is None else " ".join(origin["command_line"])
+
+
+def stamp(traces, origin: dict) -> None:
+    """Record ``origin`` (a ``provenance`` object) in each of ``traces``, each its own copy."""
+    for trace in traces:
+        trace["provenance"] = dict(origin)
+
+
 def digest_warnings(trace: dict, table=None) -> list[str]:
     """Why a replay of ``trace`` may not be of what was checked, one sentence each.
 
@@ -83,18 +95,20 @@ def digest_warnings(trace: dict, table=None) -> list[str]:
     from before provenance, with the digest of its own algorithm). A trace whose own
     algorithm no longer has the digest it recorded was edited after it was written.
     """
-    from .rules import parse_table
+    from .errors import InputError
+    from .rules import table_of
     recorded = (trace.get("provenance") or {}).get("table_sha256")
     try:
-        own = table_digest(parse_table(json.dumps(trace["algorithm"]), "trace algorithm"))
-    except Exception:  # noqa: BLE001 - an unreadable algorithm is replay's to report
+        own = table_digest(table_of(trace["algorithm"], "trace algorithm"))
+    except (KeyError, InputError):  # an unreadable algorithm is replay's to report
         own = None
     warnings = []
     if recorded and own and recorded != own:
         warnings.append(f"the trace's algorithm has SHA-256 {own[:16]}..., not the {recorded[:16]}... it "
                         f"recorded when it was written (edited since?)")
     expected = recorded or own
-    if table is not None and expected and table_digest(table) != expected:
+    given = None if table is None else table_digest(table)
+    if given and expected and given != expected:
         warnings.append(f"the trace was recorded with rule table SHA-256 {expected[:16]}...; the table given, "
-                        f"{table.name!r}, has {table_digest(table)[:16]}...: replaying with the table given")
+                        f"{table.name!r}, has {given[:16]}...: replaying with the table given")
     return warnings

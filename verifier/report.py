@@ -12,6 +12,7 @@ from .draw import animated_svg, trace_svg
 from .epochs import bounds
 from .html_report import index_html
 from .locality import every_n, every_n_line
+from .provenance import command_text
 from .rules import table_document
 from .trace import trace_text
 
@@ -149,9 +150,8 @@ def markdown(result: RunResult, doc: dict) -> str:
         plots = doc["epochs"].get("plots") or []
         lines += [""] + [f"![{name}]({name})" for name in plots if name.endswith(".png")]
     prov = doc["provenance"]
-    command = " ".join(prov["command_line"]) if prov["command_line"] is not None else "(Python API)"
     lines += ["", summary_line(result), "",
-              f"Provenance: verifier {prov['version']}; `{command}`; rule table {result.table.name!r}, "
+              f"Provenance: verifier {prov['version']}; `{command_text(prov)}`; rule table {result.table.name!r}, "
               f"SHA-256 `{prov['table_sha256']}` (in summary.json); Python {prov['python']}, "
               f"numpy {prov['numpy']}, numba {prov['numba']}; started {prov['started_utc']} UTC.", ""]
     return "\n".join(lines)
@@ -182,7 +182,7 @@ def summary_line(result: RunResult) -> str:
 def _verdict(result: RunResult) -> str:
     states = sum(r["states"] for r in result.per_n)
     transitions = sum(r["transitions"] for r in result.per_n)
-    done = result.per_n[-1]["n"] if result.per_n else 0
+    done = result.finished_n
     unchecked = [row["id"] for row in property_rows(result) if row["status"] == "not checked"]
     tail = f"; not checked: {', '.join(unchecked)}" if unchecked else ""
     counts = f"{states} distinct states, {transitions} transitions"

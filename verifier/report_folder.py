@@ -94,16 +94,10 @@ def _manifest_files(doc) -> dict[str, str]:
     found = problem(doc, "manifest")
     if found is not None:
         raise ValueError(found)
-    if not isinstance(doc, dict) or doc.get("format") != FORMAT:
-        raise ValueError(f"not a {FORMAT} document")
-    files = doc.get("files")
-    if not isinstance(files, dict):
-        raise ValueError("'files' is not an object")
-    for rel, writer in files.items():
+    # The schema settles the shape and the writers; the normal form of a path is this check's.
+    for rel in doc["files"]:
         check_relative(rel)
-        if not isinstance(writer, str) or not writer:
-            raise ValueError(f"the writer of {rel!r} is not a name")
-    return files
+    return doc["files"]
 
 
 def read_manifest(directory: Path) -> dict[str, str] | None:
