@@ -195,3 +195,25 @@ def test_the_source_digest_changes_with_any_module(tmp_path):
     (tmp_path / "engine" / "b.py").rename(tmp_path / "engine" / "c.py")
     assert len({before, changed, cache.tree_digest(tmp_path)}) == 3
     assert cache.source_digest() == cache.tree_digest(Path(cache.__file__).parent)
+
+
+def _mutant_sample(step: int):
+    from verifier.mutants import single_view_mutants
+    return [m.table for m in single_view_mutants(PAPER)][::step]
+
+
+@pytest.mark.parametrize("step", [pytest.param(1, marks=pytest.mark.slow), 11])
+def test_the_cache_never_changes_a_verdict_over_the_mutants(folder, step):
+    # Soundness of "proven" through the cache: for each mutant (every 11th by default, all
+    # with -m slow), the every-n column computed with an empty cache and then read back from
+    # it are the statuses of the cutoff arguments themselves, which tests/test_prove.py
+    # checks against the bounded search.
+    tables = _mutant_sample(step)
+    assert len(tables) >= 16
+    for table in tables:
+        fresh = _fresh(table)
+        assert every_n(table, "ssync", "one-axis", False) == fresh, table.name  # computed, stored
+        _statuses.cache_clear()
+        assert every_n(table, "ssync", "one-axis", False) == fresh, table.name  # read from the folder
+    assert len(_entries(folder, "every-n")) == len(tables)
+    assert any(set(_fresh(t).values()) >= {"proven", "violated"} for t in tables)
