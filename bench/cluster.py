@@ -29,8 +29,8 @@ sys.path.insert(0, os.path.dirname(HERE))
 
 import distributed  # noqa: E402
 
-from verifier.check import run  # noqa: E402
-from verifier.rules import paper_table  # noqa: E402
+from verifier.checking.run import run  # noqa: E402
+from verifier.world.rules import paper_table  # noqa: E402
 
 TITLE = "## Hash-partitioned exploration on dask.distributed (`python bench/cluster.py`)"
 #: Growth of the state graph per robot for the projection (docs/claims.md "How far it goes", the n <= 12 run:

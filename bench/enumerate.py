@@ -16,7 +16,8 @@ import time
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
 from reference import naive_animals  # noqa: E402
-from verifier.enumerate import fixed_configurations  # noqa: E402
+
+from verifier.world.enumerate import fixed_configurations  # noqa: E402
 
 
 def timed(fn):

@@ -15,9 +15,10 @@ import time
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
 from reference import initial_configurations, naive_worst_epochs  # noqa: E402
-from verifier.epochs import worst_epochs  # noqa: E402
-from verifier.rules import paper_table  # noqa: E402
-from verifier.ssync import SsyncModel  # noqa: E402
+
+from verifier.models.epochs import worst_epochs  # noqa: E402
+from verifier.models.ssync import SsyncModel  # noqa: E402
+from verifier.world.rules import paper_table  # noqa: E402
 
 
 def main():

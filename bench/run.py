@@ -29,8 +29,8 @@ def _peak_mb() -> float:
 
 def measure(what: str, n: int, jobs: int) -> dict:
     """One measurement in this process (the parent starts a child per measurement)."""
-    from verifier.check import run
-    from verifier.rules import paper_table
+    from verifier.checking.run import run
+    from verifier.world.rules import paper_table
     table = paper_table()
     if what in ("compiled", "python"):
         run(table, max_robots=5, engine=what, jobs=jobs)  # load the JIT cache outside the timing
@@ -52,11 +52,11 @@ def measure(what: str, n: int, jobs: int) -> dict:
             run(table, max_robots=n, properties=REFERENCE_PROPERTIES, jobs=jobs)
         return {"seconds": time.perf_counter() - start, "peak_mb": _peak_mb()}
     if what == "throughput":
-        from verifier.engine.check import _epoch_starts, initial_keys
+        from verifier.checking.compiled_batch import epoch_starts, initial_keys
         from verifier.engine.model import tables_of
         from verifier.engine.rounds import EPOCHS
         from verifier.engine.search import search
-        from verifier.ssync import SsyncModel
+        from verifier.models.ssync import SsyncModel
         run(table, max_robots=5)
         model = SsyncModel(table)
         tables = tables_of(model)
@@ -70,7 +70,7 @@ def measure(what: str, n: int, jobs: int) -> dict:
                "bytes": graph.nbytes()}
         initial = graph.keys[sorted(set(graph.initial.tolist()))]
         del graph
-        starts = _epoch_starts(lay.array, elay.array, initial)
+        starts = epoch_starts(lay.array, elay.array, initial)
         start = time.perf_counter()
         egraph = search(elay, starts, mode=EPOCHS, mirror=tables.mirror, gmove=tables.gmove, frame_shift=1,
                         jobs=jobs)

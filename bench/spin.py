@@ -17,10 +17,10 @@ import tempfile
 import time
 
 from verifier.explore import explore
-from verifier.grid import MOVE_NAMES, parse_view_key
-from verifier.promela import parse_configuration, promela_model
-from verifier.rules import paper_table
-from verifier.ssync import SsyncModel
+from verifier.models.ssync import SsyncModel
+from verifier.studies.promela import parse_configuration, promela_model
+from verifier.world.grid import MOVE_NAMES, parse_view_key
+from verifier.world.rules import paper_table
 
 CASES = [
     ("vertical line, 4", "0,0;0,2;0,4;0,6"),

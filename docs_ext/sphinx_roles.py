@@ -1,7 +1,7 @@
 """A griffe extension for the documentation site: Sphinx roles in docstrings shown as code.
 
 The package's numpydoc docstrings refer to other names with Sphinx roles
-(``:func:`check```, ``:class:`~verifier.rules.RuleTable```), which mkdocstrings does not
+(``:func:`check```, ``:class:`~verifier.world.rules.RuleTable```), which mkdocstrings does not
 read and would print as they are. This extension, loaded by ``mkdocs.yml``, turns each into
 the name as Sphinx shows it, in code: ``check``, ``RuleTable`` (a leading ``~`` keeps the
 last component; ``title <target>`` keeps the title). The docstrings themselves stay as they
@@ -29,7 +29,7 @@ def _shown(match: re.Match) -> str:
 def plain(text: str) -> str:
     """``text`` with every Sphinx cross-reference role replaced by the name it shows, in code.
 
-    >>> plain("see :func:`check` and :class:`~verifier.rules.RuleTable`")
+    >>> plain("see :func:`check` and :class:`~verifier.world.rules.RuleTable`")
     'see `check` and `RuleTable`'
     """
     return _ROLE.sub(_shown, text)

@@ -4,7 +4,7 @@ Everything here is written to be obviously correct, not fast: explicit sets,
 grow-and-dedupe, labelled robots. Tests and ``bench/`` import it.
 """
 
-from verifier.grid import DIRECTIONS, neighbour, pack, unpack
+from verifier.world.grid import DIRECTIONS, neighbour, pack, unpack
 
 
 def naive_animals(n):
@@ -34,7 +34,7 @@ from itertools import combinations, product
 
 import networkx as nx
 
-from verifier.grid import AGREEMENT_FRAMES, OFFSETS, STAY, frame_move, frame_view
+from verifier.world.grid import AGREEMENT_FRAMES, OFFSETS, STAY, frame_move, frame_view
 
 REFERENCE_PROPERTIES = ("P1", "P1e", "P2", "P3", "P5", "L2", "L3", "L4", "L5", "L6")
 

@@ -12,11 +12,11 @@ from pathlib import Path
 import pytest
 
 import verifier
-import verifier.synthesize as synthesize_module
+import verifier.studies.synthesize as synthesize_module
 from verifier.cli import main
 from verifier.errors import InputError
-from verifier.mutants import single_view_mutants
-from verifier.rules import paper_table
+from verifier.studies.mutants import single_view_mutants
+from verifier.world.rules import paper_table
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 SE_STAYS = EXAMPLES / "se-stays.json"
@@ -79,7 +79,7 @@ def test_the_issue_command_prints_holds():
 
 
 def test_import_verifier_loads_no_engine():
-    code = ("import sys, verifier; print(sorted(m for m in ('numba', 'numpy', 'verifier.check', 'verifier.engine')"
+    code = ("import sys, verifier; print(sorted(m for m in ('numba', 'numpy', 'verifier.checking.run', 'verifier.engine')"
             " if m in sys.modules))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out == "[]\n"

@@ -4,20 +4,22 @@ the current epoch) with every event, Looks that see ``stay`` included, on every 
 of up to 4 robots; and the witness schedule, replayed event by event."""
 
 import copy
+
 import networkx as nx
 import pytest
-
 from reference import async_events, async_gathered, frame_invariant, initial_configurations, normal
-from verifier.async_epochs import Unbounded, attains_async_epochs, witness_events, worst_async_epochs
-from verifier.asynchronous import IDLE, AsyncModel
-from verifier.check import run
-from verifier.configuration import FRAME_INDEX
-from verifier.epochs import bounds
-from verifier.grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY
-from verifier.mutants import single_view_mutants
-from verifier.properties import PROPERTIES
-from verifier.rules import RuleTable, paper_table
-from verifier.trace import AsyncSwarm, build_trace
+
+from verifier.checking.run import run
+from verifier.models.async_epochs import Unbounded, witness_events, worst_async_epochs
+from verifier.models.asynchronous import IDLE, AsyncModel
+from verifier.models.epochs import bounds
+from verifier.properties.catalog import PROPERTIES
+from verifier.studies.mutants import single_view_mutants
+from verifier.traces.document import ReplayError, build_trace
+from verifier.traces.replay import replay
+from verifier.world.configuration import FRAME_INDEX
+from verifier.world.grid import AGREEMENT_FRAMES, STAY
+from verifier.world.rules import RuleTable, paper_table
 
 PAPER = paper_table()
 P4 = next(p for p in PROPERTIES if p.id == "P4")
@@ -159,17 +161,13 @@ def witness(n):
     return doc, boundaries
 
 
-def replayed(doc):
-    """Re-execute the events as :mod:`verifier.replay` does (an illegal event raises) and
-    judge the claim."""
-    swarm = AsyncSwarm([tuple(r["vertex"]) for r in doc["initial"]], [FRAME_INDEX[r["frame"]] for r in doc["initial"]])
-    history, events = [swarm.copy()], []
-    for step in doc["steps"]:
-        move = swarm.event(PAPER, step["event"], step["robot"])
-        assert MOVE_NAMES[move] == step["move"] and swarm.groups() == step["configuration"]
-        history.append(swarm.copy())
-        events.append((step["event"], step["robot"], move))
-    return attains_async_epochs(doc, history, events)
+def replayed(doc) -> bool:
+    """Whether :func:`verifier.traces.replay.replay` accepts the witness's claim."""
+    try:
+        replay(doc, PAPER)
+    except ReplayError:
+        return False
+    return True
 
 
 def marked(doc, boundaries):
@@ -218,7 +216,10 @@ def test_a_missing_look_that_sees_stay_is_rejected(witness4):
     doc = copy.deepcopy(witness4)
     stay = next(k for k, s in enumerate(doc["steps"]) if s["event"] == "look" and s["move"] == "stay")
     del doc["steps"][stay]
-    assert not replayed(doc)
+    for k, step in enumerate(doc["steps"], 1):
+        step["step"] = k
+    with pytest.raises(ReplayError, match="does not show"):
+        replay(doc, PAPER)
 
 
 def test_a_bound_claim_needs_more_than_the_papers_bound(witness4):

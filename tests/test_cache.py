@@ -8,11 +8,11 @@ from pathlib import Path
 import pytest
 
 import verifier.cache as cache
-from verifier import plots
-from verifier.check import run
-from verifier.grid import STAY, parse_view_key
-from verifier.locality import _statuses, every_n, prove
-from verifier.rules import RuleTable, paper_table
+from verifier.checking.run import run
+from verifier.reports import plots
+from verifier.studies.locality import every_n, prove, statuses_of
+from verifier.world.grid import STAY, parse_view_key
+from verifier.world.rules import RuleTable, paper_table
 
 PAPER = paper_table()
 
@@ -22,9 +22,9 @@ def folder(tmp_path, monkeypatch):
     """An empty cache folder of this test, and no statuses remembered in-process."""
     where = tmp_path / "cache"
     monkeypatch.setenv("VERIFIER_CACHE_DIR", str(where))
-    _statuses.cache_clear()
+    statuses_of.cache_clear()
     yield where
-    _statuses.cache_clear()
+    statuses_of.cache_clear()
 
 
 def _entries(folder: Path, kind: str) -> list[Path]:
@@ -83,7 +83,7 @@ def test_cached_plots_are_the_bytes_drawing_gives(folder, tmp_path, monkeypatch)
     result = run(PAPER, max_robots=4)
     drawn = tmp_path / "drawn"
     drawn.mkdir()
-    names = plots._draw(plots._figures(result), drawn)
+    names = plots.draw_figures(plots.figures_of(result), drawn)
     first, second = tmp_path / "first", tmp_path / "second"
     first.mkdir()
     second.mkdir()
@@ -92,7 +92,7 @@ def test_cached_plots_are_the_bytes_drawing_gives(folder, tmp_path, monkeypatch)
 
     def no_drawing(*args):
         raise AssertionError("drawn again")
-    monkeypatch.setattr(plots, "_draw", no_drawing)
+    monkeypatch.setattr(plots, "draw_figures", no_drawing)
     assert plots.epoch_plots(result, second) == names  # from the cache
     assert _plot_bytes(first, names) == _plot_bytes(second, names) == _plot_bytes(drawn, names)
 
@@ -128,11 +128,11 @@ def test_a_matplotlibrc_does_not_change_the_plots(folder, tmp_path, monkeypatch)
     plain, styled = tmp_path / "plain", tmp_path / "styled"
     plain.mkdir()
     styled.mkdir()
-    names = plots._draw(plots._figures(result), plain)
+    names = plots.draw_figures(plots.figures_of(result), plain)
     import matplotlib
     monkeypatch.setitem(matplotlib.rcParams, "lines.linewidth", 4.0)
     monkeypatch.setitem(matplotlib.rcParams, "axes.facecolor", "yellow")
-    plots._draw(plots._figures(result), styled)
+    plots.draw_figures(plots.figures_of(result), styled)
     assert _plot_bytes(plain, names) == _plot_bytes(styled, names)
 
 
@@ -152,7 +152,7 @@ def test_every_n_is_cached_per_table_and_a_changed_view_has_its_own_entry(folder
     assert ONE_VIEW_OFF.moves != PAPER.moves
     paper = every_n(PAPER, "ssync", "one-axis", False)
     assert len(_entries(folder, "every-n")) == 1
-    _statuses.cache_clear()
+    statuses_of.cache_clear()
     assert every_n(PAPER, "ssync", "one-axis", False) == paper == _fresh(PAPER)  # from the cache
     assert len(_entries(folder, "every-n")) == 1
     off = every_n(ONE_VIEW_OFF, "ssync", "one-axis", False)
@@ -167,7 +167,7 @@ def test_a_tampered_every_n_entry_is_computed_again(folder):
     paper = every_n(PAPER, "ssync", "one-axis", False)
     [entry] = _entries(folder, "every-n")
     entry.write_text(entry.read_text().replace('["L2","proven"]', '["L2","violated"]'))
-    _statuses.cache_clear()
+    statuses_of.cache_clear()
     assert every_n(PAPER, "ssync", "one-axis", False) == paper
     assert cache.load("every-n", entry.name[len("every-n-"):-len(".json")]) == [list(p) for p in paper.items()]
 
@@ -177,7 +177,7 @@ def test_an_entry_of_other_code_is_not_read(folder, monkeypatch):
     [entry] = _entries(folder, "every-n")
     cache.source_digest()
     monkeypatch.setattr(cache, "source_digest", lambda: "0" * 64)  # as if a file of the package changed
-    _statuses.cache_clear()
+    statuses_of.cache_clear()
     every_n(PAPER, "ssync", "one-axis", False)
     assert len(_entries(folder, "every-n")) == 2
 
@@ -198,7 +198,7 @@ def test_the_source_digest_changes_with_any_module(tmp_path):
 
 
 def _mutant_sample(step: int):
-    from verifier.mutants import single_view_mutants
+    from verifier.studies.mutants import single_view_mutants
     return [m.table for m in single_view_mutants(PAPER)][::step]
 
 
@@ -213,7 +213,7 @@ def test_the_cache_never_changes_a_verdict_over_the_mutants(folder, step):
     for table in tables:
         fresh = _fresh(table)
         assert every_n(table, "ssync", "one-axis", False) == fresh, table.name  # computed, stored
-        _statuses.cache_clear()
+        statuses_of.cache_clear()
         assert every_n(table, "ssync", "one-axis", False) == fresh, table.name  # read from the folder
     assert len(_entries(folder, "every-n")) == len(tables)
     assert any(set(_fresh(t).values()) >= {"proven", "violated"} for t in tables)

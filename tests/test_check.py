@@ -5,16 +5,16 @@ import json
 from pathlib import Path
 
 import pytest
-
 from masks import markdown_without_timings, without_timings
-from verifier.check import run
+
+from verifier.checking.run import run
 from verifier.cli import main
 from verifier.explore import explore
-from verifier.grid import S, parse_view_key
-from verifier.livelock import livelock_components
-from verifier.rules import load_table, paper_table
-from verifier.ssync import SsyncModel
-from verifier.replay import replay
+from verifier.models.ssync import SsyncModel
+from verifier.properties.livelock import livelock_components
+from verifier.traces.replay import replay
+from verifier.world.grid import S, parse_view_key
+from verifier.world.rules import load_table, paper_table
 
 DATA = Path(__file__).parent / "data"
 PAPER = paper_table()
@@ -80,7 +80,7 @@ def test_broken_table_exits_1_with_replayable_traces(tmp_path, capsys):
 
 
 def paper_rules():
-    from verifier.rules import table_document
+    from verifier.world.rules import table_document
     return table_document(PAPER)["rules"]
 
 
@@ -262,7 +262,7 @@ def test_an_unreachable_cluster_is_an_input_error(capsys, tmp_path):
 
 
 def test_the_auto_engine_is_python_for_small_runs_with_the_compiled_engines_reports(tmp_path):
-    from verifier.check import AUTO_PYTHON_UP_TO, resolve_engine
+    from verifier.checking.run import AUTO_PYTHON_UP_TO, resolve_engine
     assert resolve_engine("auto", AUTO_PYTHON_UP_TO) == "python"
     assert resolve_engine("auto", AUTO_PYTHON_UP_TO + 1) == "compiled"
     assert resolve_engine("auto", 2, cluster=object()) == "compiled"

@@ -10,17 +10,17 @@ from pathlib import Path
 
 import numpy
 import pytest
-
-import verifier.batches
-import verifier.check
 from masks import without_timings
-from verifier.check import BatchResult, Checkpoint, RunSpec, Violation, check_batch, property_rows, run
-from verifier.checkpoint import FORMAT, CheckpointStore
+
+import verifier.checking.batches
+import verifier.checking.run
+from verifier.checking.checkpoint import FORMAT, CheckpointStore
+from verifier.checking.run import BatchResult, Checkpoint, RunSpec, Violation, check_batch, property_rows, run
 from verifier.cli import main
 from verifier.errors import InputError
 from verifier.explore import Limits
-from verifier.properties import PROPERTY_IDS
-from verifier.rules import load_table, paper_table, table_document
+from verifier.properties.catalog import PROPERTY_IDS
+from verifier.world.rules import load_table, paper_table, table_document
 
 PAPER_RULES = table_document(paper_table())["rules"]
 #: Breaks L2 and measures epochs at n = 4; breaks P3 (a lasso) with epochs unavailable.
@@ -80,7 +80,7 @@ def test_a_finished_batch_round_trips_exactly(tmp_path, extra, n):
 def test_a_batch_that_would_not_round_trip_is_not_saved(tmp_path):
     spec = spec_of(paper_table())
     bad = BatchResult(1, 1, 0, {"P1": [Violation("P1", 1, "k", "d", {"vertex": (0, 0)})]}, None)
-    with pytest.raises(verifier.check.InternalError):
+    with pytest.raises(verifier.checking.run.InternalError):
         Checkpoint(tmp_path, spec, False, PROPERTY_IDS, 100).save(1, 0, bad)
     assert not list(tmp_path.iterdir())
 
@@ -212,8 +212,8 @@ def test_pickles_in_the_folder_are_never_loaded(tmp_path, monkeypatch):
     strip = lambda per_n: [{k: v for k, v in row.items() if k != "seconds"} for row in per_n]
     assert strip(again.per_n) == strip(first.per_n)
     assert sorted(ckpt.glob("*.json")) == saved
-    for source in ("check.py", "batches.py", "checkpoint.py"):
-        text = (Path(verifier.check.__file__).parent / source).read_text()
+    for source in Path(verifier.checking.run.__file__).parent.glob("*.py"):
+        text = source.read_text()
         assert not re.search(r"^\s*(import|from)\s+(c?pickle|dill|shelve|marshal)\b", text, re.M)
 
 
@@ -238,7 +238,7 @@ def test_a_rerun_from_the_checkpoint_gives_the_same_summary(tmp_path, capsys, mo
     def explore_again(*args, **kwargs):
         raise AssertionError("a saved batch was explored again")
 
-    monkeypatch.setattr(verifier.batches, "check_batch", explore_again)
+    monkeypatch.setattr(verifier.checking.batches, "check_batch", explore_again)
     assert main(args + ["--report-dir", str(tmp_path / "again")]) == code
     first, again = tmp_path / "first", tmp_path / "again"
     assert _without_timings(first / "summary.json") == _without_timings(again / "summary.json")

@@ -11,9 +11,8 @@ import re
 import pytest
 
 import verifier
-from verifier.cli import common
-from verifier.cli import SUBCOMMANDS, _top_parser, cmd_check, main, subcommand
-from verifier.promela import CONFIGURATION_SYNTAX
+from verifier.cli import SUBCOMMANDS, cmd_check, common, main, subcommand, top_parser
+from verifier.studies.promela import CONFIGURATION_SYNTAX
 
 
 def _cli(capsys, *argv):
@@ -25,7 +24,7 @@ def _cli(capsys, *argv):
 
 def _parsers():
     """(name, parser, command) for ``verify --max-robots N`` and every subcommand."""
-    yield "verify", _top_parser(), cmd_check
+    yield "verify", top_parser(), cmd_check
     for name in SUBCOMMANDS:
         make_parser, command = subcommand(name)
         yield name, make_parser(), command
@@ -160,7 +159,7 @@ def test_a_malformed_value_is_one_line(argv, message, capsys):
 
 
 def test_sizes_take_a_unit():
-    parser = _top_parser()
+    parser = top_parser()
     assert parser.parse_args(["--max-robots", "2", "--max-memory", "1.5g"]).max_memory == 3 * 2**29
     assert parser.parse_args(["--max-robots", "2", "--max-memory", "500M"]).max_memory == 500 * 2**20
     assert parser.parse_args(["--max-robots", "2", "--max-memory", "4096"]).max_memory == 4096

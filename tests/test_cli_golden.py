@@ -13,8 +13,8 @@ import os
 import re
 from pathlib import Path
 
-
 from masks import markdown_without_timings, without_timings
+
 from verifier.cli import main
 
 GOLDEN = Path(__file__).parent / "data" / "cli_golden"

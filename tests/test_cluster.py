@@ -1,4 +1,4 @@
-"""The hash-partitioned search (verifier.cluster, verifier.engine.partition).
+"""The hash-partitioned search (verifier.checking.cluster, verifier.engine.partition).
 
 The partitioned search must build exactly the graph of the one-process search
 (same numbering, parents, flags and rounds) for any number of parts, so that a
@@ -15,20 +15,20 @@ import sys
 import time
 
 import pytest
-
 from masks import without_timings
-from verifier.batches import MODELS, RunSpec
-from verifier.check import run
+
+from verifier.checking.batches import MODELS, RunSpec
+from verifier.checking.cluster import ClusterSearch, InProcess, partitioned_search
+from verifier.checking.compiled_batch import check_batch, epoch_starts, initial_keys
+from verifier.checking.run import run
 from verifier.cli import main
-from verifier.cluster import ClusterSearch, InProcess, partitioned_search
-from verifier.engine.check import _epoch_starts, check_batch, initial_keys
 from verifier.engine.model import tables_of
 from verifier.engine.rounds import EPOCHS
 from verifier.engine.search import OutOfLayout, search
 from verifier.explore import Limits, SearchLimit
-from verifier.mutants import single_view_mutants
-from verifier.report import summary_document
-from verifier.rules import paper_table
+from verifier.reports.summary import summary_document
+from verifier.studies.mutants import single_view_mutants
+from verifier.world.rules import paper_table
 
 distributed = pytest.importorskip("distributed")
 
@@ -57,7 +57,7 @@ def _graphs(table, scheduler, n, multiplicity=False):
     yield lay, keys, state
     if scheduler == "ssync":
         elay = tables.epoch_layout(n)
-        yield elay, _epoch_starts(lay.array, elay.array, keys), dict(mode=EPOCHS, mirror=tables.mirror,
+        yield elay, epoch_starts(lay.array, elay.array, keys), dict(mode=EPOCHS, mirror=tables.mirror,
                                                                      gmove=tables.gmove, frame_shift=1)
 
 
@@ -183,8 +183,8 @@ def test_a_lost_worker_restarts_the_search_and_the_answer_does_not_change(monkey
 
 
 def test_a_lost_worker_with_no_restart_left_ends_the_run_incomplete(monkeypatch):
-    import verifier.cluster
-    monkeypatch.setattr(verifier.cluster, "RESTARTS", 0)
+    import verifier.checking.cluster
+    monkeypatch.setattr(verifier.checking.cluster, "RESTARTS", 0)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, distributed.Client(cluster) as client:
         killed = []

@@ -6,13 +6,18 @@ import random
 from pathlib import Path
 
 import pytest
+from reference import (
+    ASYNC_PROPERTIES,
+    REFERENCE_PROPERTIES,
+    agrees,
+    reference_async_first_violations,
+    reference_first_violations,
+)
 
-from reference import (ASYNC_PROPERTIES, REFERENCE_PROPERTIES, agrees, reference_async_first_violations,
-                       reference_first_violations)
-from verifier.check import run
-from verifier.grid import DIRECTIONS, STAY
-from verifier.mutants import single_view_mutants
-from verifier.rules import RuleTable, load_table, paper_table
+from verifier.checking.run import run
+from verifier.studies.mutants import single_view_mutants
+from verifier.world.grid import DIRECTIONS, STAY
+from verifier.world.rules import RuleTable, load_table, paper_table
 
 PAPER = paper_table()
 MUTANTS = single_view_mutants(PAPER)

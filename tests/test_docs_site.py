@@ -5,13 +5,11 @@ README.md stays a front page whose links work on GitHub; the CLI reference lists
 import contextlib
 import importlib
 import importlib.util
-import inspect
 import io
 import os
 import re
 import subprocess
 import sys
-import types
 from pathlib import Path
 
 import pytest
@@ -129,13 +127,8 @@ def test_the_api_page_documents_every_public_name():
     assert set(by_name) == set(verifier.__all__)
     for name, path in by_name.items():
         module, _, attribute = path.rpartition(".")
-        documented, public = getattr(importlib.import_module(module), attribute), getattr(verifier, name)
-        if isinstance(public, types.ModuleType):
-            # verifier.check and the like, once their module is imported: a module that
-            # calls the function of the same name (verifier/__init__.py).
-            assert callable(public) and inspect.isfunction(documented) and documented.__name__ == name, path
-        else:
-            assert documented is public, path
+        documented = getattr(importlib.import_module(module), attribute)
+        assert documented is getattr(verifier, name), path
 
 
 def test_sphinx_roles_show_as_code_on_the_site():
@@ -143,5 +136,5 @@ def test_sphinx_roles_show_as_code_on_the_site():
     spec = importlib.util.spec_from_file_location("sphinx_roles", ROOT / "docs_ext" / "sphinx_roles.py")
     roles = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(roles)
-    assert roles.plain(":func:`check`, :class:`~verifier.rules.RuleTable`, :meth:`the title <a.b>`, "
+    assert roles.plain(":func:`check`, :class:`~verifier.world.rules.RuleTable`, :meth:`the title <a.b>`, "
                        ":mod:`verifier.api`, ``x``") == "`check`, `RuleTable`, `the title`, `verifier.api`, ``x``"

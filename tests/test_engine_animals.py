@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from verifier.engine.animals import animal_cells
-from verifier.enumerate import fixed_configurations, mirror_classes
-from verifier.grid import unpack
+from verifier.world.enumerate import fixed_configurations, mirror_classes
+from verifier.world.grid import unpack
 
 
 @pytest.mark.parametrize("mirror", [False, True])

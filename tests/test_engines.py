@@ -10,25 +10,27 @@ import json
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
-
-from reference import REFERENCE_PROPERTIES, agrees, reference_first_violations
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from masks import without_timings
-from verifier.check import run
-from verifier.engine.check import _epoch_starts, initial_keys
+from reference import REFERENCE_PROPERTIES, agrees, reference_first_violations
+
+from verifier.checking.compiled_batch import epoch_starts, initial_keys
+from verifier.checking.run import run
 from verifier.engine.keys import decode_key, encode_groups, layout
 from verifier.engine.model import tables_of
 from verifier.engine.rounds import EPOCHS
 from verifier.engine.scc import members_by_component, tarjan
 from verifier.engine.search import search
-from verifier.engine.values import epoch_values, fsync_rounds as compiled_fsync_rounds
-from verifier.configuration import canonical_state
-from verifier.epochs import fsync_rounds, worst_epochs
-from verifier.grid import DIRECTIONS, OFFSETS, STAY
-from verifier.mutants import single_view_mutants
-from verifier.report import summary_document
-from verifier.rules import RuleTable, paper_table
-from verifier.ssync import SsyncModel
+from verifier.engine.values import epoch_values
+from verifier.engine.values import fsync_rounds as compiled_fsync_rounds
+from verifier.models.epochs import fsync_rounds, worst_epochs
+from verifier.models.ssync import SsyncModel
+from verifier.reports.summary import summary_document
+from verifier.studies.mutants import single_view_mutants
+from verifier.world.configuration import canonical_state
+from verifier.world.grid import DIRECTIONS, OFFSETS, STAY
+from verifier.world.rules import RuleTable, paper_table
 
 PAPER = paper_table()
 MUTANTS = single_view_mutants(PAPER)
@@ -140,7 +142,7 @@ def test_random_tables_agree_in_three_implementations(rng, changes, agreement, m
 @pytest.mark.parametrize("table", [PAPER] + [m.table for m in MUTANTS[::29]], ids=lambda t: t.name)
 def test_epoch_values_and_fsync_rounds_per_configuration(table):
     """Every initial configuration's worst-case epochs and FSYNC rounds (n <= 6), compiled
-    against :func:`verifier.epochs.worst_epochs` and :func:`verifier.epochs.fsync_rounds`."""
+    against :func:`verifier.models.epochs.worst_epochs` and :func:`verifier.models.epochs.fsync_rounds`."""
     for n in range(1, 7):
         model = SsyncModel(table)
         tables = tables_of(model)
@@ -152,7 +154,7 @@ def test_epoch_values_and_fsync_rounds_per_configuration(table):
         rounds = compiled_fsync_rounds(sgraph.indptr, sgraph.indices, sgraph.flags, sgraph.initial, 10_000)
         assert rounds.tolist() == [-1 if r is None else r for r in (fsync_rounds(model, s) for s in states)]
         elay = tables.epoch_layout(n)
-        graph = search(elay, _epoch_starts(lay.array, elay.array, keys), mode=EPOCHS, mirror=tables.mirror,
+        graph = search(elay, epoch_starts(lay.array, elay.array, keys), mode=EPOCHS, mirror=tables.mirror,
                        gmove=tables.gmove, frame_shift=1)
         comp, ncomp = tarjan(graph.indptr, graph.indices, np.ones(graph.states, dtype=np.uint8))
         order, start = members_by_component(comp, ncomp)

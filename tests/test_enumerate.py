@@ -4,13 +4,17 @@ import json
 from math import comb
 
 import pytest
+from reference import naive_animals
 
 from verifier.cli import main
-from verifier.enumerate import (compositions, count_with_multiplicity, fixed_configurations,
-                                mirror_classes, multiplicity_configurations)
-from verifier.grid import is_connected, mirror_packed, pack, unpack
-
-from reference import naive_animals
+from verifier.world.enumerate import (
+    compositions,
+    count_with_multiplicity,
+    fixed_configurations,
+    mirror_classes,
+    multiplicity_configurations,
+)
+from verifier.world.grid import is_connected, mirror_packed, pack, unpack
 
 A001207 = [1, 3, 11, 44, 186, 814, 3652, 16689, 77359]
 UP_TO_MIRROR = [1, 2, 7, 24, 99, 416, 1852, 8386, 38797]

@@ -4,12 +4,12 @@ activation subset, on every configuration of up to 5 robots and every multiplici
 configuration of up to 4."""
 
 import pytest
-
 from reference import initial_configurations, naive_worst_epochs
-from verifier.epochs import fsync_rounds, worst_epochs
-from verifier.rules import paper_table
-from verifier.ssync import SsyncModel
-from verifier.mutants import single_view_mutants
+
+from verifier.models.epochs import fsync_rounds, worst_epochs
+from verifier.models.ssync import SsyncModel
+from verifier.studies.mutants import single_view_mutants
+from verifier.world.rules import paper_table
 
 PAPER = paper_table()
 
@@ -45,7 +45,7 @@ def test_reduction_matches_naive_with_multiplicity(n):
 
 def acyclic_mutants():
     """Mutants whose rounds never revisit a configuration (the naive recursion needs that)."""
-    from verifier.check import run
+    from verifier.checking.run import run
     out = []
     for m in single_view_mutants(PAPER)[::4]:
         result = run(m.table, max_robots=4)

@@ -19,8 +19,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from verifier.cli import main
-from verifier.grid import S, parse_view_key
-from verifier.rules import paper_table, table_document
+from verifier.world.grid import S, parse_view_key
+from verifier.world.rules import paper_table, table_document
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 #: Fewer examples where a valid mutant starts a run that writes reports (half a second each).

@@ -12,13 +12,11 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-
 from reference import UNDECIDED, reference_first_violations
-from verifier.asynchronous import AsyncModel
-from verifier.check import run
+
+from verifier.checking.compiled_batch import allowed_components
+from verifier.checking.run import run
 from verifier.cli import main
-from verifier.draw import animated_svg, trace_svg
-from verifier.engine.check import _components
 from verifier.engine.extremes import own_extremes
 from verifier.engine.gathering import reachable_point_counts
 from verifier.engine.keys import encode_groups
@@ -26,12 +24,14 @@ from verifier.engine.model import tables_of
 from verifier.engine.rounds import GATHERED
 from verifier.engine.search import search
 from verifier.explore import explore
-from verifier.gathering_point import reachable_points
-from verifier.mutants import single_view_mutants
-from verifier.replay import ReplayError, replay
-from verifier.rules import paper_table
-from verifier.ssync import SsyncModel
-from verifier.trace import trace_text
+from verifier.models.asynchronous import AsyncModel
+from verifier.models.ssync import SsyncModel
+from verifier.properties.gathering_point import reachable_points
+from verifier.reports.svg import animated_svg, trace_svg
+from verifier.studies.mutants import single_view_mutants
+from verifier.traces.document import trace_text
+from verifier.traces.replay import ReplayError, replay
+from verifier.world.rules import paper_table
 
 PAPER = paper_table()
 MUTANTS = {m.label: m for m in single_view_mutants(PAPER)}
@@ -50,7 +50,7 @@ def _counts(table, n):
     compiled = search(lay, keys, mode=tables.mode, mirror=tables.mirror, gmove=tables.gmove,
                       l3bad=tables.l3bad, l6=tables.l6)
     own = own_extremes(compiled.lay.array, compiled.keys)
-    comp, order, start = _components(compiled, np.ones(compiled.states, dtype=bool))
+    comp, order, start = allowed_components(compiled, np.ones(compiled.states, dtype=bool))
     gathered = ((compiled.flags & GATHERED) != 0).astype(np.uint8)
     counts = reachable_point_counts(compiled.indptr, compiled.indices, compiled.labels, gathered,
                                     own[:, 0].copy(), own[:, 2].copy(), comp, order, start)

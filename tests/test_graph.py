@@ -8,15 +8,15 @@ from pathlib import Path
 import networkx as nx
 import pytest
 
-from verifier.check import run
+from verifier.checking.run import run
 from verifier.cli import main
-from verifier.enumerate import fixed_configurations
-from verifier.epochs import fsync_rounds, worst_epochs
-from verifier.grid import MOVE_NAMES, unpack
-from verifier.mutants import single_view_mutants
-from verifier.promela import parse_configuration
-from verifier.rules import RuleTable, load_table, paper_table
-from verifier.state_graph import state_graph
+from verifier.models.epochs import fsync_rounds, worst_epochs
+from verifier.studies.mutants import single_view_mutants
+from verifier.studies.promela import parse_configuration
+from verifier.studies.state_graph import state_graph
+from verifier.world.enumerate import fixed_configurations
+from verifier.world.grid import MOVE_NAMES, unpack
+from verifier.world.rules import RuleTable, load_table, paper_table
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 PAPER = paper_table()

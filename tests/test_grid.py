@@ -4,12 +4,42 @@ import itertools
 
 import pytest
 
-from verifier.enumerate import fixed_configurations
-from verifier.grid import (AGREEMENT_FRAMES, DIRECTIONS, FRAMES, MOVE_NAMES, N, NE, NW, OFFSETS, S, SE,
-                           STAY, SW, bounding_polygon, canonical_up_to_mirror, depth, frame_move,
-                           frame_view, is_connected, layers, left_edge, mirror_cells, mirror_packed,
-                           neighbour, normalise, pack, parse_view_key, right_edge, top_layer, unpack,
-                           vertical_lines, view_key, view_of, width)
+from verifier.world.enumerate import fixed_configurations
+from verifier.world.grid import (
+    AGREEMENT_FRAMES,
+    DIRECTIONS,
+    FRAMES,
+    MOVE_NAMES,
+    NE,
+    NW,
+    OFFSETS,
+    SE,
+    STAY,
+    SW,
+    N,
+    S,
+    bounding_polygon,
+    canonical_up_to_mirror,
+    depth,
+    frame_move,
+    frame_view,
+    is_connected,
+    layers,
+    left_edge,
+    mirror_cells,
+    mirror_packed,
+    neighbour,
+    normalise,
+    pack,
+    parse_view_key,
+    right_edge,
+    top_layer,
+    unpack,
+    vertical_lines,
+    view_key,
+    view_of,
+    width,
+)
 
 # Named fixtures: edge cases a reader would check by hand.
 ONE_ROBOT = [(0, 0)]

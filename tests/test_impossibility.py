@@ -6,11 +6,11 @@ import random
 import numpy as np
 import pytest
 
-from verifier.check import run
+from verifier.checking.run import run
 from verifier.cli import main
-from verifier.grid import MOVE_NAMES, STAY, view_key
-from verifier.impossibility import all_tables, impossibility, run_case
-from verifier.rules import RuleTable, paper_table
+from verifier.studies.impossibility import all_tables, impossibility, run_case
+from verifier.world.grid import MOVE_NAMES, STAY, view_key
+from verifier.world.rules import RuleTable, paper_table
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +62,7 @@ def test_sample_agrees_with_the_general_explorer(result):
 
 
 def _frames(level):
-    from verifier.grid import AGREEMENT_FRAMES
+    from verifier.world.grid import AGREEMENT_FRAMES
     return AGREEMENT_FRAMES[level]
 
 

@@ -8,12 +8,12 @@ from pathlib import Path
 
 import pytest
 
-import verifier.mutants as mutants_module
-from verifier.check import run
+import verifier.studies.mutants as mutants_module
+from verifier.checking.run import run
 from verifier.cli import main
-from verifier.mutants import mutants_document, mutants_text, single_view_mutants
-from verifier.properties import PROPERTY_IDS
-from verifier.rules import load_table, paper_table
+from verifier.properties.catalog import PROPERTY_IDS
+from verifier.studies.mutants import mutants_document, mutants_text, single_view_mutants
+from verifier.world.rules import load_table, paper_table
 
 PAPER = paper_table()
 MUTANTS = {m.label: m for m in single_view_mutants(PAPER)}

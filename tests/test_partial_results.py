@@ -75,8 +75,8 @@ def test_nothing_finished_claims_nothing():
 
 @pytest.mark.parametrize("engine", ["compiled", "python"])
 def test_a_study_that_stops_at_its_first_violation_claims_only_what_it_searched(engine):
-    from verifier.check import property_rows, run
-    from verifier.rules import paper_table
+    from verifier.checking.run import property_rows, run
+    from verifier.world.rules import paper_table
     broken = paper_table().with_move("001000", "stay")
     result = run(broken, max_robots=5, stop_at_first=True, engine=engine)
     assert result.status == "violated" and result.per_n[-1]["n"] == 2

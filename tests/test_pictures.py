@@ -14,19 +14,20 @@ from typing import NamedTuple
 import pytest
 
 import verifier
-from verifier.batches import MODELS
-from verifier.check import run
+from verifier.checking.batches import MODELS
+from verifier.checking.run import run
+from verifier.checking.scans import BY_ID
 from verifier.cli import main
-from verifier.draw import STEP_KINDS, animated_svg, trace_svg, violation_mark
-from verifier.html_report import STYLE
-from verifier.mutants import single_view_mutants
-from verifier.picture import text_width, view_svg
-from verifier.promela import parse_configuration
-from verifier.replay import replay
-from verifier.rules import load_table, paper_table
-from verifier.scans import BY_ID
-from verifier.state_graph import NO_DOT, SUMMARY_EDGES, graphviz_available, state_graph, svg_text
-from verifier.trace import Swarm, build_trace
+from verifier.reports.graph_drawing import NO_DOT, SUMMARY_EDGES, graphviz_available, svg_text
+from verifier.reports.html import STYLE
+from verifier.reports.svg import STEP_KINDS, animated_svg, trace_svg, violation_mark
+from verifier.studies.mutants import single_view_mutants
+from verifier.studies.promela import parse_configuration
+from verifier.studies.state_graph import state_graph
+from verifier.traces.document import Swarm, build_trace
+from verifier.traces.replay import replay
+from verifier.world.picture import text_width, view_svg
+from verifier.world.rules import load_table, paper_table
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 PAPER = paper_table()

@@ -7,9 +7,9 @@ import subprocess
 import pytest
 
 from verifier.cli import main
-from verifier.grid import S, parse_view_key
-from verifier.promela import parse_configuration, promela_model
-from verifier.rules import paper_table
+from verifier.studies.promela import parse_configuration, promela_model
+from verifier.world.grid import S, parse_view_key
+from verifier.world.rules import paper_table
 
 PAPER = paper_table()
 

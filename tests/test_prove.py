@@ -1,4 +1,4 @@
-"""verify prove (verifier.locality): cutoff arguments checked against the bounded search.
+"""verify prove (verifier.studies.locality): cutoff arguments checked against the bounded search.
 
 The bounded search (``verify``, n <= 8) is the oracle: whenever it finds a local
 property violated, ``prove`` must not say ``proven`` and must produce a
@@ -11,17 +11,17 @@ import json
 import random
 
 import pytest
-
 from masks import without_timings
-from verifier.check import run
+
+from verifier.checking.run import run
 from verifier.cli import main
-from verifier.configuration import vertices
-from verifier.grid import is_connected
-from verifier.locality import _CHAINS, ARGUMENTS, prove
-from verifier.mutants import single_view_mutants
-from verifier.properties import bounds_of, distance, edge_depth_increased
-from verifier.replay import replay
-from verifier.rules import RuleTable, paper_table
+from verifier.properties.local import bounds_of, distance, edge_depth_increased
+from verifier.studies.locality import ARGUMENTS, CHAINS, prove
+from verifier.studies.mutants import single_view_mutants
+from verifier.traces.replay import replay
+from verifier.world.configuration import vertices
+from verifier.world.grid import is_connected
+from verifier.world.rules import RuleTable, paper_table
 
 LOCAL = ("P1", "P1e", "P3", "L2", "L3", "L4", "L5", "L6")
 HALVES = {"deadlock": "P3-deadlock", "gathered-moves": "P3-gathered"}
@@ -163,7 +163,7 @@ def test_every_patch_is_connected_and_two_robots_share_a_vertex_only_when_marked
 def test_the_l4_chains_deepen_the_edge_when_the_robot_moves_onto_it():
     """Case (c) of L4's argument: the chain keeps the robot's view (every chain cell is two
     hops away), so its patch shows the deepened edge whichever of SW, NW it moves to."""
-    assert all(distance(cell, (0, 0)) == 2 for _, chain in _CHAINS for cell in chain)
+    assert all(distance(cell, (0, 0)) == 2 for _, chain in CHAINS for cell in chain)
     patches = [p for a in ARGUMENTS if a.id == "L4" for p in a.patches((0,))]
     chained = [p for p in patches if any(distance(g[:2], (0, 0)) == 2 for g in p.groups)]
     assert len(chained) == 2 * 15

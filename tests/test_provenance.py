@@ -11,7 +11,7 @@ import pytest
 
 import verifier
 from verifier.cli import main
-from verifier.provenance import table_digest
+from verifier.traces.provenance import table_digest
 
 SE_STAYS = "examples/se-stays.json"
 FIELDS = {"tool", "version", "command_line", "python", "numpy", "numba", "table_sha256", "started_utc"}

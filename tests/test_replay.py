@@ -4,10 +4,10 @@ import copy
 
 import pytest
 
-from verifier.check import run
-from verifier.grid import S, parse_view_key
-from verifier.rules import paper_table
-from verifier.replay import ReplayError, replay
+from verifier.checking.run import run
+from verifier.traces.replay import ReplayError, replay
+from verifier.world.grid import S, parse_view_key
+from verifier.world.rules import paper_table
 
 PAPER = paper_table()
 

@@ -1,4 +1,4 @@
-"""Report folders (verifier.report_folder, issue #27): verify deletes or overwrites no file it
+"""Report folders (verifier.reports.folder, issue #27): verify deletes or overwrites no file it
 did not write. Files are staged and moved into place; .verifier-manifest.json lists what each
 command wrote, and only this command's files from last time that it did not write again are
 removed."""
@@ -10,10 +10,10 @@ from pathlib import Path
 import pytest
 
 import verifier
-import verifier.report
+import verifier.reports.summary
 from verifier.cli import main
 from verifier.errors import InputError
-from verifier.report_folder import (
+from verifier.reports.folder import (
     FORMAT,
     MANIFEST,
     STAGING,
@@ -290,8 +290,8 @@ def test_a_writer_that_fails_leaves_the_folder_as_it_was(writer, tmp_path, monke
 
     def fail(*args, **kwargs):
         raise RuntimeError("disk on fire")
-    monkeypatch.setattr(*(("verifier.report.markdown", fail) if writer == "markdown"
-                          else ("verifier.plots.epoch_plots", fail)))
+    monkeypatch.setattr(*(("verifier.reports.summary.markdown", fail) if writer == "markdown"
+                          else ("verifier.reports.plots.epoch_plots", fail)))
     with pytest.raises(RuntimeError, match="disk on fire"):
         verifier.check("paper", max_robots=3).write_reports(folder)
     assert _tree(folder) == before and _no_staging(folder)

@@ -9,10 +9,17 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from verifier.cli import main
-from verifier.grid import MOVE_NAMES, N, NE, NW, S, SE, STAY, SW, parse_view_key, view_key
-from verifier.rules import (RuleTable, is_extreme, is_invariant, load_table, named_positions,
-                            paper_table, parse_table)
 from verifier.errors import InputError
+from verifier.world.grid import MOVE_NAMES, NE, NW, SE, STAY, SW, N, S, parse_view_key, view_key
+from verifier.world.rules import (
+    RuleTable,
+    is_extreme,
+    is_invariant,
+    load_table,
+    named_positions,
+    paper_table,
+    parse_table,
+)
 
 
 def view(*directions):

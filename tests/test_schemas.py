@@ -19,10 +19,10 @@ import verifier
 from verifier import schemas
 from verifier.cli import main
 from verifier.errors import InputError, TableError, TraceError
-from verifier.families import BUILT_IN
-from verifier.grid import S, parse_view_key
-from verifier.rules import paper_table, table_document
 from verifier.schemas import KINDS, problem, schema, validate
+from verifier.world.families import BUILT_IN
+from verifier.world.grid import S, parse_view_key
+from verifier.world.rules import paper_table, table_document
 
 ROOT = Path(__file__).resolve().parent.parent
 SHIPPED = Path(verifier.__file__).parent / "json_schemas"
@@ -83,7 +83,7 @@ def test_the_package_data_ships_every_schema():
 
 
 def test_each_validator_is_compiled_once():
-    assert schemas._validator("checkpoint", "batch_record") is schemas._validator("checkpoint", "batch_record")
+    assert schemas.validator("checkpoint", "batch_record") is schemas.validator("checkpoint", "batch_record")
     with pytest.raises(ValueError):
         problem({}, "checkpoint", "no-such-definition")
 

@@ -104,7 +104,7 @@ def test_a_signalled_run_reports_incomplete_and_resumes(signum, to_group, tmp_pa
 #: parent is interrupted as it records it.
 STUCK_WORKERS = """
 import multiprocessing, sys, time, types
-from verifier import batches
+from verifier.checking import batches
 
 def endless(spec, n, initial, *rest):
     while initial != [0]:

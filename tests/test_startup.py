@@ -35,14 +35,15 @@ def test_import_verifier_is_light_and_every_public_name_resolves():
     assert out == "[]\n[] []\n"
 
 
-def test_public_function_named_like_a_module_stays_callable():
+def test_public_verbs_are_functions_whatever_is_imported():
+    # The modules once named like the verbs (verifier.check, ...) shadowed them when imported.
     out = _python("""
-        import verifier
-        before = verifier.check
-        import verifier.check
-        print(before.__module__, verifier.check("paper", max_robots=1).status, verifier.check.run.__name__)
+        import inspect, verifier
+        import verifier.checking.run, verifier.studies.mutants, verifier.studies.impossibility, verifier.studies.synthesize
+        verbs = ("check", "mutants", "impossibility", "synthesize", "prove")
+        print([v for v in verbs if not inspect.isfunction(getattr(verifier, v))], verifier.check("paper", max_robots=1).status)
     """).stdout
-    assert out == "verifier.api holds run\n"
+    assert out == "[] holds\n"
 
 
 def test_warm_check_prints_no_note_and_loads_no_other_subcommand(tmp_path):
@@ -50,8 +51,8 @@ def test_warm_check_prints_no_note_and_loads_no_other_subcommand(tmp_path):
         import json, sys
         from verifier.cli import main
         main(['--max-robots', '2', '--report-dir', sys.argv[1], '--json'])
-        unused = ('networkx', 'distributed', 'pysat', 'verifier.state_graph', 'verifier.synthesize',
-                  'verifier.cluster', 'verifier.engine.partition', 'verifier.cli.studies')
+        unused = ('networkx', 'distributed', 'pysat', 'verifier.studies.state_graph', 'verifier.studies.synthesize',
+                  'verifier.checking.cluster', 'verifier.engine.partition', 'verifier.cli.studies')
         print(json.dumps(sorted(m for m in unused if m in sys.modules)))
     """
     _python(code, str(tmp_path / "first"))  # compiles the kernels if the cache is cold
@@ -158,14 +159,14 @@ def test_exit_handlers_run_and_other_threads_are_waited_for():
         import atexit, sys, threading, time
         atexit.register(print, "exit handler")
         if sys.argv[1] == "thread":
-            threading.Thread(target=lambda: (time.sleep(0.3), print("thread done"))).start()
+            threading.Thread(target=lambda: (time.sleep(1.5), print("thread done"))).start()
         sys.argv[1:] = ["--version"]
         from verifier.cli import entry
         entry()
         print("not reached")
     """
     alone, thread = (_verify(which, code=code) for which in ("alone", "thread"))
-    version = _python("import verifier.provenance as p; print(p.tool_version())").stdout
+    version = _python("import verifier.traces.provenance as p; print(p.tool_version())").stdout
     assert (alone.returncode, alone.stdout) == (0, f"verify {version}exit handler\n")
     assert (thread.returncode, thread.stdout) == (0, f"verify {version}thread done\nexit handler\n")
 

@@ -7,10 +7,10 @@ import json
 import pytest
 
 from verifier.errors import InputError
-from verifier.families import family_of, resolve_family
-from verifier.grid import MOVE_NAMES, frame_view, parse_view_key
-from verifier.rules import paper_table
-from verifier.synthesize import CheckSettings, brute_force, synthesize, views_read
+from verifier.studies.synthesize import CheckSettings, brute_force, synthesize, views_read
+from verifier.world.families import family_of, resolve_family
+from verifier.world.grid import MOVE_NAMES, frame_view, parse_view_key
+from verifier.world.rules import paper_table
 
 pytest.importorskip("pysat")
 
@@ -71,7 +71,7 @@ def test_the_paper_table_is_in_no_up():
 
 
 def test_a_counterexample_depends_only_on_the_views_its_replay_reads():
-    from verifier.check import run
+    from verifier.checking.run import run
     broken = family_of({"base": "paper", "free": {"001000": ["stay"]}}, "b").table([0])
     result = run(broken, max_robots=4, properties=("P3",), stop_at_first=True)
     trace = result.violations["P3"].trace
@@ -112,9 +112,9 @@ def test_a_tied_view_gets_the_mirrored_move():
 # ---------------------------------------------------------------- the command
 
 def test_verify_synthesize_lists_working_classes_that_load_and_hold(tmp_path, capsys):
-    from verifier.check import run
+    from verifier.checking.run import run
     from verifier.cli import main
-    from verifier.rules import load_table
+    from verifier.world.rules import load_table
     assert main(["synthesize", "--family", "no-up", "--max-robots", "3", "--json",
                  "--report-dir", str(tmp_path)]) == 0
     doc = json.loads(capsys.readouterr().out)

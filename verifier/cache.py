@@ -1,6 +1,6 @@
 """A per-user cache of what a report needs and a rerun would compute again: the epoch
-plots (:mod:`verifier.plots`, whose drawing imports matplotlib) and the "every n"
-column (:mod:`verifier.locality`). Together they are most of a small check's start-up.
+plots (:mod:`verifier.reports.plots`, whose drawing imports matplotlib) and the "every n"
+column (:mod:`verifier.studies.locality`). Together they are most of a small check's start-up.
 
 An entry is found by its *key*, the SHA-256 of everything the value depends on (the
 caller lists it), and holds the SHA-256 of its value: an entry whose value does not

@@ -37,4 +37,4 @@ class SearchIncomplete(Exception):
 
 class WorkerLost(Exception):
     """A cluster worker left during a search and it could not be started again
-    (:mod:`verifier.cluster`); the message names the worker and the n."""
+    (:mod:`verifier.checking.cluster`); the message names the worker and the n."""

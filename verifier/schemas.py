@@ -66,7 +66,7 @@ def _is_integer(checker, instance) -> bool:
 
 
 @functools.cache
-def _validator(kind: str, definition: str | None):
+def validator(kind: str, definition: str | None):
     # Imported here: a run that reads no file does not pay for jsonschema's import.
     import jsonschema
     from referencing import Registry, Resource
@@ -131,7 +131,7 @@ def problem(doc, kind: str, definition: str | None = None) -> str | None:
     that schema's ``$defs``), as ``<JSON path>: <message>`` (the jsonschema best match: the
     shallowest error, the first among equals); None if nothing is."""
     from jsonschema.exceptions import best_match
-    error = best_match(_validator(kind, definition).iter_errors(doc))
+    error = best_match(validator(kind, definition).iter_errors(doc))
     return None if error is None else f"{_path(error)}: {_message(error)}"
 
 

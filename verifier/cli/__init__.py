@@ -17,11 +17,11 @@ import sys
 import threading
 from typing import NoReturn
 
-from ..check import interrupted
+from ..checking.run import interrupted
 from ..errors import ExitCode, InputError, SearchIncomplete
-from ..provenance import COMMAND_LINE, tool_version
-from .check import _check_parser, cmd_check
-from .common import _Parser
+from ..traces.provenance import COMMAND_LINE, tool_version
+from .check import check_parser, cmd_check
+from .common import Parser
 
 __all__ = ["main", "entry"]
 
@@ -29,16 +29,16 @@ __all__ = ["main", "entry"]
 #: Each subcommand's module (in this package), parser factory and command, imported only when
 #: that subcommand runs: ``verify --max-robots N`` does not pay for networkx, pysat and the studies.
 SUBCOMMANDS = {
-    "enumerate": ("info", "_enumerate_parser", "cmd_enumerate"),
-    "table": ("info", "_table_parser", "cmd_table"),
-    "replay": ("traces", "_replay_parser", "cmd_replay"),
-    "show": ("traces", "_show_parser", "cmd_show"),
-    "mutants": ("studies", "_mutants_parser", "cmd_mutants"),
-    "impossibility": ("studies", "_impossibility_parser", "cmd_impossibility"),
-    "export-promela": ("studies", "_promela_parser", "cmd_export_promela"),
-    "graph": ("graph", "_graph_parser", "cmd_graph"),
-    "synthesize": ("synthesis", "_synthesize_parser", "cmd_synthesize"),
-    "prove": ("proofs", "_prove_parser", "cmd_prove"),
+    "enumerate": ("info", "enumerate_parser", "cmd_enumerate"),
+    "table": ("info", "table_parser", "cmd_table"),
+    "replay": ("traces", "replay_parser", "cmd_replay"),
+    "show": ("traces", "show_parser", "cmd_show"),
+    "mutants": ("studies", "mutants_parser", "cmd_mutants"),
+    "impossibility": ("studies", "impossibility_parser", "cmd_impossibility"),
+    "export-promela": ("studies", "promela_parser", "cmd_export_promela"),
+    "graph": ("graph", "graph_parser", "cmd_graph"),
+    "synthesize": ("synthesis", "synthesize_parser", "cmd_synthesize"),
+    "prove": ("proofs", "prove_parser", "cmd_prove"),
 }
 
 
@@ -62,9 +62,9 @@ COMMANDS_HELP = """commands (run 'verify COMMAND --help' for a command's options
   prove       the local lemmas for every n, by cutoff arguments (verify prove [--json])"""
 
 
-def _top_parser() -> _Parser:
+def top_parser() -> Parser:
     """``verify --max-robots N``'s parser, whose help also lists the commands (``verify --help``)."""
-    p = _check_parser()
+    p = check_parser()
     p.usage = ("verify --max-robots N [options]   check every swarm of up to N robots\n"
                "       verify COMMAND [options]")
     p.epilog = f"{COMMANDS_HELP}\n\n{p.epilog}"
@@ -148,13 +148,13 @@ def _run(argv: list[str]) -> int:
     try:
         if not argv or argv[0] in ("-h", "--help", "--help-check"):
             # --help-check: what --help said before it listed the check's options too.
-            print(_top_parser().format_help(), end="")
+            print(top_parser().format_help(), end="")
             return ExitCode.HOLDS if argv else ExitCode.USAGE
         if argv[0] in ("-V", "--version"):
             print(f"verify {tool_version()}")
             return ExitCode.HOLDS
         if argv[0].startswith("-"):
-            return int(cmd_check(_top_parser().parse_args(argv)))
+            return int(cmd_check(top_parser().parse_args(argv)))
         if argv[0] not in SUBCOMMANDS:
             raise InputError(f"verify: unknown command {argv[0]!r} (try 'verify --help')")
         make_parser, command = subcommand(argv[0])

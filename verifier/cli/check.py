@@ -9,16 +9,16 @@ from pathlib import Path
 from tqdm import tqdm
 
 from .. import check
-from ..check import AUTO_PYTHON_UP_TO, BATCH_SIZE, ENGINES
+from ..checking.run import AUTO_PYTHON_UP_TO, BATCH_SIZE, ENGINES
 from ..errors import ExitCode
 from .common import (
     EXIT_CODES_HELP,
-    _check_report_folder,
-    _memory,
-    _model_options,
-    _Parser,
-    _positive,
-    _report_options,
+    Parser,
+    check_report_folder,
+    memory_size,
+    model_options,
+    positive_int,
+    report_options,
 )
 
 
@@ -34,7 +34,7 @@ def _batches_progress(max_robots: int):
 
 
 def cmd_check(args) -> int:
-    _check_report_folder(args, "check")
+    check_report_folder(args, "check")
     bar, update = _batches_progress(args.max_robots)
     with bar:
         result = check(args.algorithm, max_robots=args.max_robots, scheduler=args.scheduler,
@@ -51,42 +51,42 @@ def cmd_check(args) -> int:
         print(result.text(args.report_dir))
         print(f"report: {Path(args.report_dir) / 'index.html'}")
     if result.cluster_stats:
-        from ..cluster import balance_text
+        from ..checking.cluster import balance_text
         sys.stdout.flush()
         print(balance_text(result.cluster_stats), file=sys.stderr)
     return {"holds": ExitCode.HOLDS, "violated": ExitCode.VIOLATED,
             "incomplete": ExitCode.INCOMPLETE}[result.status]
 
 
-def _check_parser() -> _Parser:
-    p = _Parser(prog="verify", description="Exhaustively check a gathering algorithm for every "
+def check_parser() -> Parser:
+    p = Parser(prog="verify", description="Exhaustively check a gathering algorithm for every "
                 "connected swarm of up to N robots.", epilog=EXIT_CODES_HELP)
-    _model_options(p, "check only these; the rest are 'not checked'",
+    model_options(p, "check only these; the rest are 'not checked'",
                    "compiled (numba kernels), python (the readable reference path), or auto: python "
                    f"up to {AUTO_PYTHON_UP_TO} robots without --cluster (shorter than the compiled "
                    "engine's start), compiled beyond; the reports are the same; ASYNC always runs on "
                    "the python engine", engines=("auto", *ENGINES))
-    _report_options(p, "index.html, summary.json, summary.md, traces/ and the epoch plots")
+    report_options(p, "index.html, summary.json, summary.md, traces/ and the epoch plots")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     p.add_argument("--quiet", action="store_true", help="print only the summary line")
     p.add_argument("--no-symmetry", action="store_true",
                    help="do not reduce states by mirror symmetry (verdicts must not change)")
-    p.add_argument("--max-states", type=_positive, default=None, metavar="K",
+    p.add_argument("--max-states", type=positive_int, default=None, metavar="K",
                    help="stop as incomplete (exit 3) past K distinct states for one n")
-    p.add_argument("--jobs", type=_positive, default=None, metavar="N",
+    p.add_argument("--jobs", type=positive_int, default=None, metavar="N",
                    help="threads of the compiled engine, or processes checking batches with the python "
                         "engine (default: all cores); results do not depend on it")
     p.add_argument("--cluster", metavar="local|tcp://HOST:PORT",
                    help="explore on dask.distributed workers (extra [cluster]), each state owned by one "
                         "worker (compiled engine; batches with --batch-size or the python engine); "
                         "'local' starts --jobs workers here")
-    p.add_argument("--batch-size", type=_positive, default=None, metavar="K",
+    p.add_argument("--batch-size", type=positive_int, default=None, metavar="K",
                    help=f"check batches of K initial configurations, each explored on its own (python "
                         f"engine: default {BATCH_SIZE}; compiled engine: one graph per n unless given)")
     p.add_argument("--checkpoint", metavar="DIR",
                    help="save finished batches in DIR; the same command run again (after a kill, or "
                         "SIGINT, SIGTERM or SIGHUP, which stop the run as incomplete with its report) "
                         "resumes from them")
-    p.add_argument("--max-memory", type=_memory, default=None, metavar="SIZE",
+    p.add_argument("--max-memory", type=memory_size, default=None, metavar="SIZE",
                    help="stop as incomplete (exit 3) when the process holds more than SIZE (e.g. 16G, 500M)")
     return p

@@ -11,12 +11,12 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from ..batches import ENGINES, MODELS
+from ..checking.batches import ENGINES, MODELS
 from ..errors import InputError
-from ..grid import AGREEMENT_FRAMES, is_connected
-from ..promela import parse_configuration
-from ..properties import PROPERTY_IDS
-from ..report_folder import MANIFEST, ReportFolder, check_folder_name
+from ..properties.catalog import PROPERTY_IDS
+from ..reports.folder import MANIFEST, ReportFolder, check_folder_name
+from ..studies.promela import parse_configuration
+from ..world.grid import AGREEMENT_FRAMES, is_connected
 
 EXIT_CODES_HELP = """exit status:
   0  every checked property holds over the complete search
@@ -61,7 +61,7 @@ def _wrap(text: str, width: int, indent: str = "") -> list[str]:
                          break_on_hyphens=False)
 
 
-class _Parser(argparse.ArgumentParser):
+class Parser(argparse.ArgumentParser):
     """argparse that reports a usage error as one line (docs/spec.md §9: exit 2, no traceback)
     and shows defaults in its help (:class:`_HelpFormatter`)."""
 
@@ -81,21 +81,21 @@ def _whole(text: str) -> int:
     return int(text)
 
 
-def _robot_count(text: str) -> int:
+def robot_count(text: str) -> int:
     n = _whole(text)
     if not 1 <= n <= MAX_ROBOTS:
         raise argparse.ArgumentTypeError(f"{n} is outside 1..{MAX_ROBOTS}")
     return n
 
 
-def _positive(text: str) -> int:
+def positive_int(text: str) -> int:
     value = _whole(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"{value} is not positive")
     return value
 
 
-def _memory(text: str) -> int:
+def memory_size(text: str) -> int:
     """A size in bytes: digits, optionally with a fraction, and an optional unit K, M or G."""
     units = {"": 1, "K": 2**10, "M": 2**20, "G": 2**30}
     # A pattern, not float(): that also takes inf, nan and 1e400.
@@ -125,8 +125,8 @@ def _folder_name(text: str) -> str:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-def _report_options(p, what: str) -> None:
-    """``--report-dir`` and ``--force`` (:mod:`verifier.report_folder`)."""
+def report_options(p, what: str) -> None:
+    """``--report-dir`` and ``--force`` (:mod:`verifier.reports.folder`)."""
     p.add_argument("--report-dir", type=_folder_name, default="reports", metavar="DIR",
                    help=f"write {what} into DIR, listed in DIR/{MANIFEST}; the files "
                         f"this command wrote there last time and not now are removed, no others")
@@ -135,20 +135,20 @@ def _report_options(p, what: str) -> None:
                         f"otherwise): files of the same names are overwritten, none is deleted")
 
 
-def _check_report_folder(args, writer: str) -> None:
+def check_report_folder(args, writer: str) -> None:
     """Refuse a report folder that cannot be written before the run, not after it."""
     ReportFolder(args.report_dir, writer, force=args.force).check()
 
 
-def _progress(desc: str):
+def progress_bar(desc: str):
     return tqdm(desc=desc, unit=" configs", unit_scale=True, disable=None, file=sys.stderr,
                 leave=False)
 
 
 
 
-def _trace_parser(name: str, text: str) -> _Parser:
-    p = _Parser(prog=f"verify {name}", description=text)
+def trace_parser(name: str, text: str) -> Parser:
+    p = Parser(prog=f"verify {name}", description=text)
     p.add_argument("trace", metavar="TRACE.json",
                    help="a trace file that verify wrote (DIR/traces/<property>-n<k>.json)")
     return p
@@ -163,31 +163,31 @@ AGREEMENTS_HELP = {"one-axis": "the orientation of the N-S axis (the paper's mod
                    "direction-only": "the axes' directions, not their orientations"}
 
 
-def _algorithm_option(p) -> None:
+def algorithm_option(p) -> None:
     p.add_argument("--algorithm", default="paper", metavar="paper|FILE.json",
                    help="'paper' (Algorithm 1, derived in code) or a rule-table JSON file (docs/spec.md §3)")
 
 
-def _scheduler_option(p, schedulers=tuple(MODELS)) -> None:
+def scheduler_option(p, schedulers=tuple(MODELS)) -> None:
     """``--scheduler``, offering only ``schedulers`` (those the command accepts)."""
     p.add_argument("--scheduler", default="ssync", choices=schedulers,
                    help="; ".join(f"{s}: {SCHEDULERS_HELP[s]}" for s in schedulers))
 
 
-def _agreement_option(p) -> None:
+def agreement_option(p) -> None:
     p.add_argument("--agreement", default="one-axis", choices=tuple(AGREEMENT_FRAMES),
                    help="what the robots' frames agree on: "
                         + "; ".join(f"{a}: {AGREEMENTS_HELP[a]}" for a in AGREEMENT_FRAMES))
 
 
-def _config_option(p) -> None:
-    """``--config``, one initial configuration (:func:`verifier.promela.parse_configuration`)."""
+def config_option(p) -> None:
+    """``--config``, one initial configuration (:func:`verifier.studies.promela.parse_configuration`)."""
     p.add_argument("--config", required=True, metavar="C,H;C,H[,COUNT];...",
                    help="the robots' vertices in doubled coordinates (c + h even), each optionally with "
                         "a count of robots on it, e.g. '0,0;0,2;1,1' or '0,0,2;1,1'")
 
 
-def _robots(prog: str, text: str) -> list[tuple[int, int]]:
+def robots_of(prog: str, text: str) -> list[tuple[int, int]]:
     """The robots of ``--config``, a connected configuration; :class:`InputError` if not."""
     try:
         robots = parse_configuration(text)
@@ -198,18 +198,18 @@ def _robots(prog: str, text: str) -> list[tuple[int, int]]:
     return robots
 
 
-def _model_options(p, properties_help: str, engine_help: str, algorithm: bool = True,
+def model_options(p, properties_help: str, engine_help: str, algorithm: bool = True,
                    engines=("compiled", *[e for e in ENGINES if e != "compiled"])):
     """The options that say what is checked: robots, algorithm (unless not ``algorithm``:
     ``verify synthesize`` searches a family instead), scheduler, agreement, multiplicity,
     properties, engine (``verify``, ``verify mutants`` and ``verify synthesize``): ``engines``
     are the choices, the first the default."""
-    p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N",
+    p.add_argument("--max-robots", type=robot_count, required=True, metavar="N",
                    help="check every swarm of n = 1..N robots")
     if algorithm:
-        _algorithm_option(p)
-    _scheduler_option(p)
-    _agreement_option(p)
+        algorithm_option(p)
+    scheduler_option(p)
+    agreement_option(p)
     p.add_argument("--multiplicity", action="store_true",
                    help="also start from n robots on k < n vertices (every vertex holding one or more)")
     p.add_argument("--properties", type=_property_list, default=PROPERTY_IDS, metavar="P1,P2,...",
@@ -217,7 +217,7 @@ def _model_options(p, properties_help: str, engine_help: str, algorithm: bool = 
     p.add_argument("--engine", default=engines[0], choices=engines, help=engine_help)
 
 
-def _publish(study, args, page: str) -> None:
+def publish(study, args, page: str) -> None:
     """Write a study's report folder and print it: one JSON document with ``--json``, else
     its text and the page to open (``report: DIR/page``)."""
     study.write_reports(args.report_dir, force=args.force)

@@ -7,17 +7,9 @@ from pathlib import Path
 
 from .. import RuleTable
 from ..errors import ExitCode
-from ..state_graph import DEFAULT_MAX_STATES, FORMATS, LAYOUTS, NO_DOT, render, state_graph, uses_dot
-from .common import (
-    _agreement_option,
-    _algorithm_option,
-    _config_option,
-    _Parser,
-    _positive,
-    _robots,
-    _scheduler_option,
-)
-
+from ..reports.graph_drawing import FORMATS, LAYOUTS, NO_DOT, render, uses_dot
+from ..studies.state_graph import DEFAULT_MAX_STATES, state_graph
+from .common import Parser, agreement_option, algorithm_option, config_option, positive_int, robots_of, scheduler_option
 
 #: The formats that an ``--output`` suffix names.
 SUFFIXES = {".svg": "svg", ".html": "html", ".htm": "html", ".graphml": "graphml", ".dot": "dot", ".gv": "dot"}
@@ -30,7 +22,7 @@ def _format(args) -> str:
 
 def cmd_graph(args) -> int:
     table = RuleTable.resolve(args.algorithm)
-    robots = _robots("verify graph", args.config)
+    robots = robots_of("verify graph", args.config)
     fmt = _format(args)
     dot = uses_dot(args.layout)
     sg = state_graph(table, robots, scheduler=args.scheduler, agreement=args.agreement,
@@ -48,15 +40,15 @@ def cmd_graph(args) -> int:
     return ExitCode.HOLDS
 
 
-def _graph_parser() -> _Parser:
-    p = _Parser(prog="verify graph",
+def graph_parser() -> Parser:
+    p = Parser(prog="verify graph",
                 description="Draw the whole reachable state graph of one initial configuration: every state, "
                             "the activated robots of each edge on hover, gathered states, violations and the "
                             "worst-case schedule marked (SVG, an HTML page, or GraphML/DOT for other tools).")
-    _config_option(p)
-    _algorithm_option(p)
-    _scheduler_option(p)
-    _agreement_option(p)
+    config_option(p)
+    algorithm_option(p)
+    scheduler_option(p)
+    agreement_option(p)
     p.add_argument("--format", choices=FORMATS,
                    help="svg, html (a page), graphml or dot (default: the suffix of --output if it names "
                         "one, .gv: dot; else svg)")
@@ -64,6 +56,6 @@ def _graph_parser() -> _Parser:
     p.add_argument("--layout", choices=LAYOUTS, default="auto",
                    help="how the drawing is laid out: dot (Graphviz, apt-get install graphviz), levels (columns "
                         "by BFS depth), auto (dot if installed, else levels)")
-    p.add_argument("--max-states", type=_positive, default=DEFAULT_MAX_STATES, metavar="K",
+    p.add_argument("--max-states", type=positive_int, default=DEFAULT_MAX_STATES, metavar="K",
                    help="refuse (exit 2) a graph of more than K states")
     return p

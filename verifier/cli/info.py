@@ -6,16 +6,16 @@ import json
 import time
 
 from .. import RuleTable
-from ..enumerate import count_with_multiplicity, fixed_configurations
 from ..errors import ExitCode
-from ..grid import mirror_packed
-from .common import _algorithm_option, _Parser, _progress, _robot_count
+from ..world.enumerate import count_with_multiplicity, fixed_configurations
+from ..world.grid import mirror_packed
+from .common import Parser, algorithm_option, progress_bar, robot_count
 
 
 def _enumerate_counts(n: int, fixed_counts: dict[int, int]) -> dict:
     start = time.perf_counter()
     fixed = mirror_fixed = 0
-    with _progress(f"n={n}") as bar:
+    with progress_bar(f"n={n}") as bar:
         for mask in fixed_configurations(n):
             fixed += 1
             if mask == mirror_packed(mask):
@@ -47,10 +47,10 @@ def cmd_enumerate(args) -> int:
     return ExitCode.HOLDS
 
 
-def _enumerate_parser() -> _Parser:
-    p = _Parser(prog="verify enumerate",
+def enumerate_parser() -> Parser:
+    p = Parser(prog="verify enumerate",
                 description="Count the connected initial configurations (docs/spec.md §4) for each n.")
-    p.add_argument("--max-robots", type=_robot_count, required=True, metavar="N",
+    p.add_argument("--max-robots", type=robot_count, required=True, metavar="N",
                    help="count for every n = 1..N robots")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     return p
@@ -62,9 +62,9 @@ def cmd_table(args) -> int:
     return ExitCode.HOLDS
 
 
-def _table_parser() -> _Parser:
-    p = _Parser(prog="verify table", description="Show a rule table (docs/spec.md §3).")
-    _algorithm_option(p)
+def table_parser() -> Parser:
+    p = Parser(prog="verify table", description="Show a rule table (docs/spec.md §3).")
+    algorithm_option(p)
     p.add_argument("--json", action="store_true",
                    help="print the table as one JSON document in the docs/spec.md §3 format, all 64 views")
     return p

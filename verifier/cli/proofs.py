@@ -1,39 +1,38 @@
-"""verify prove: the properties that cutoff arguments settle for every n (:mod:`verifier.locality`)."""
+"""verify prove: the properties that cutoff arguments settle for every n (:mod:`verifier.studies.locality`)."""
 
 from __future__ import annotations
-
 
 from .. import prove
 from ..errors import ExitCode
 from .common import (
-    _agreement_option,
-    _algorithm_option,
-    _check_report_folder,
-    _Parser,
-    _publish,
-    _report_options,
-    _scheduler_option,
+    Parser,
+    agreement_option,
+    algorithm_option,
+    check_report_folder,
+    publish,
+    report_options,
+    scheduler_option,
 )
 
 
 def cmd_prove(args) -> int:
-    _check_report_folder(args, "prove")
+    check_report_folder(args, "prove")
     proof = prove(args.algorithm, scheduler=args.scheduler, agreement=args.agreement,
                   multiplicity=args.multiplicity)
-    _publish(proof, args, "prove.html")
+    publish(proof, args, "prove.html")
     return ExitCode.VIOLATED if "violated" in proof.statuses.values() else ExitCode.HOLDS
 
 
-def _prove_parser() -> _Parser:
-    p = _Parser(prog="verify prove", description="Prove for every n the properties whose violation is "
+def prove_parser() -> Parser:
+    p = Parser(prog="verify prove", description="Prove for every n the properties whose violation is "
                 "local: check every patch up to each property's cutoff (exit 1 if a patch is a "
                 "counterexample, 0 otherwise: read each status).")
-    _algorithm_option(p)
+    algorithm_option(p)
     # Not async: a robot may move on a stale view, so no violation is local (verifier.prove refuses it).
-    _scheduler_option(p, ("ssync", "fsync"))
-    _agreement_option(p)
+    scheduler_option(p, ("ssync", "fsync"))
+    agreement_option(p)
     p.add_argument("--multiplicity", action="store_true",
                    help="patches with several robots on a vertex are initial configurations too")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
-    _report_options(p, "prove.json, prove.html and each counterexample under prove/")
+    report_options(p, "prove.json, prove.html and each counterexample under prove/")
     return p

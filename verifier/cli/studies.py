@@ -10,9 +10,9 @@ from tqdm import tqdm
 
 from .. import RuleTable, impossibility, mutants
 from ..errors import ExitCode, InputError
-from ..promela import promela_model
-from ..rules import is_invariant
-from .common import _agreement_option, _algorithm_option, _config_option, _model_options, _Parser, _robots
+from ..studies.promela import promela_model
+from ..world.rules import is_invariant
+from .common import Parser, agreement_option, algorithm_option, config_option, model_options, robots_of
 
 
 def cmd_mutants(args) -> int:
@@ -24,10 +24,10 @@ def cmd_mutants(args) -> int:
     return ExitCode.HOLDS
 
 
-def _mutants_parser() -> _Parser:
-    p = _Parser(prog="verify mutants", description="Check every mirror-invariant single-view mutant: "
+def mutants_parser() -> Parser:
+    p = Parser(prog="verify mutants", description="Check every mirror-invariant single-view mutant: "
                 "each until every checked property is violated or N is reached.")
-    _model_options(p, "check only these, one column each",
+    model_options(p, "check only these, one column each",
                    "the exploration engine; results do not depend on it")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     return p
@@ -39,8 +39,8 @@ def cmd_impossibility(args) -> int:
     return ExitCode.HOLDS if found.confirmed else ExitCode.VIOLATED
 
 
-def _impossibility_parser() -> _Parser:
-    p = _Parser(prog="verify impossibility",
+def impossibility_parser() -> Parser:
+    p = Parser(prog="verify impossibility",
                 description="Theorem 1 by exhaustion over every two-robot table under FSYNC.")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     return p
@@ -51,7 +51,7 @@ def cmd_export_promela(args) -> int:
     if not is_invariant(table, args.agreement):
         raise InputError(f"verify export-promela: table {table.name!r} is not frame-invariant under "
                          f"{args.agreement}; only such tables are exported")
-    robots = _robots("verify export-promela", args.config)
+    robots = robots_of("verify export-promela", args.config)
     text = promela_model(table, robots)
     if args.output:
         Path(args.output).write_text(text, encoding="utf-8")
@@ -62,13 +62,13 @@ def cmd_export_promela(args) -> int:
     return ExitCode.HOLDS
 
 
-def _promela_parser() -> _Parser:
-    p = _Parser(prog="verify export-promela",
+def promela_parser() -> Parser:
+    p = Parser(prog="verify export-promela",
                 description="Write a Promela model of one initial configuration under SSYNC (P1 and "
                             "permanent gathering asserted), for SPIN; the table must be frame-invariant "
                             "under the agreement level.")
-    _config_option(p)
-    _algorithm_option(p)
-    _agreement_option(p)
+    config_option(p)
+    algorithm_option(p)
+    agreement_option(p)
     p.add_argument("--output", "-o", metavar="FILE.pml", help="write the model here (default: stdout)")
     return p

@@ -8,13 +8,13 @@ from tqdm import tqdm
 
 from .. import synthesize
 from ..errors import ExitCode
-from ..families import BUILT_IN
-from ..properties import PROPERTY_IDS
-from .common import _check_report_folder, _model_options, _Parser, _positive, _publish, _report_options
+from ..properties.catalog import PROPERTY_IDS
+from ..world.families import BUILT_IN
+from .common import Parser, check_report_folder, model_options, positive_int, publish, report_options
 
 
 def cmd_synthesize(args) -> int:
-    _check_report_folder(args, "synthesize")
+    check_report_folder(args, "synthesize")
     bar = tqdm(desc="candidates", unit=" tables", disable=None, file=sys.stderr, leave=False)
 
     def progress(checked: int, working: int, clauses: int):
@@ -24,22 +24,22 @@ def cmd_synthesize(args) -> int:
         found = synthesize(args.family, max_robots=args.max_robots, properties=args.properties,
                            scheduler=args.scheduler, agreement=args.agreement, multiplicity=args.multiplicity,
                            engine=args.engine, limit=args.limit, progress=progress)
-    _publish(found, args, "synthesis.html")
+    publish(found, args, "synthesis.html")
     return ExitCode.HOLDS if found.complete else ExitCode.INCOMPLETE
 
 
-def _synthesize_parser() -> _Parser:
-    p = _Parser(prog="verify synthesize", description="Every table of a family for which the chosen "
+def synthesize_parser() -> Parser:
+    p = Parser(prog="verify synthesize", description="Every table of a family for which the chosen "
                 "properties hold for every swarm of up to N robots (counterexample-guided, python-sat).")
     # No --algorithm: the family names its base table.
-    _model_options(p, f"the properties every table must have, of {','.join(PROPERTY_IDS)}; the default "
+    model_options(p, f"the properties every table must have, of {','.join(PROPERTY_IDS)}; the default "
                    "is the paper's claims", "the exploration engine", algorithm=False)
     p.set_defaults(properties=("P1", "P2", "P3"))
     p.add_argument("--family", required=True, metavar="FILE|" + "|".join(BUILT_IN),
                    help="a family file (a base table and the moves some views may take) or a built-in "
                         "family: no-up (every non-empty view: S, SE, SW or stay) or all (any move)")
-    p.add_argument("--limit", type=_positive, default=None, metavar="M",
+    p.add_argument("--limit", type=positive_int, default=None, metavar="M",
                    help="stop after M candidates (incomplete, exit 3)")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
-    _report_options(p, "synthesis.json, synthesis.html (and its plot) and synthesized/")
+    report_options(p, "synthesis.json, synthesis.html (and its plot) and synthesized/")
     return p

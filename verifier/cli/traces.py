@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .. import ReplayError, RuleTable, Trace
 from ..errors import ExitCode, InputError
-from .common import _Parser, _trace_parser
+from .common import Parser, trace_parser
 
 
 def cmd_replay(args) -> int:
@@ -42,16 +42,16 @@ def cmd_show(args) -> int:
     return ExitCode.HOLDS
 
 
-def _show_parser() -> _Parser:
-    p = _trace_parser("show", "Print a trace for people, or draw it.")
+def show_parser() -> Parser:
+    p = trace_parser("show", "Print a trace for people, or draw it.")
     p.add_argument("--svg", metavar="OUT.svg", help="write the steps side by side as SVG")
     p.add_argument("--animated", action="store_true", help="with --svg: one step after another, looping")
     p.add_argument("--html", metavar="OUT.html", help="write a self-contained page for the trace")
     return p
 
 
-def _replay_parser() -> _Parser:
-    p = _trace_parser("replay", "Re-execute a trace with the simple simulator; exit 0 only if it is legal "
+def replay_parser() -> Parser:
+    p = trace_parser("replay", "Re-execute a trace with the simple simulator; exit 0 only if it is legal "
                                 "and shows its violation.")
     p.add_argument("--algorithm", metavar="paper|FILE.json", default=None,
                    help="replay with this rule table instead of the trace's own (default: the trace's); "

@@ -8,3 +8,8 @@ traces walk a compiled graph state by state.
 
 #: The largest n the compiled engine's key layout, labels and enumerator handle.
 MAX_ROBOTS = 14
+
+#: The kernels' modules: the compiled batch (:mod:`verifier.checking.compiled_batch`),
+#: synthesis and dask clusters call them.
+__all__ = ["MAX_ROBOTS", "animals", "extremes", "gathering", "graph", "jit", "keys", "model", "partition",
+           "rounds", "scc", "search", "values", "views"]

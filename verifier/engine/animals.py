@@ -2,15 +2,15 @@
 triangular lattice up to translation (fixed polyhexes, OEIS A001207) and their classes
 up to mirror, as one array of cells.
 
-The kernel is Redelmeier's algorithm [1] exactly as :func:`verifier.enumerate.fixed_configurations`
+The kernel is Redelmeier's algorithm [1] exactly as :func:`verifier.world.enumerate.fixed_configurations`
 runs it, step for step, so the animals come out in the same order: the same anchor
-``(0, 0)`` and window of vertices after it (:func:`verifier.enumerate._lattice_window`,
+``(0, 0)`` and window of vertices after it (:func:`verifier.world.enumerate.lattice_window`,
 whose neighbour order is reused as is), the same *untried* list popped from its end
 with a child's list being the parent's remainder followed by the freshly marked
 neighbours, and the same short cut on the level before the leaves (the leaves are the
 remaining untried vertices in list order, then the unmarked neighbours of the vertex
 just taken, unmarked). The mirror filter reproduces ``mask <= mirror_packed(mask)``
-on the Python ints (:func:`verifier.grid.mirror_packed`) without building them: the
+on the Python ints (:func:`verifier.world.grid.mirror_packed`) without building them: the
 packed ints need more than 64 bits from three rows on, so the kernel works with bit
 indices and compares the two images' index sets from the highest index down.
 
@@ -24,14 +24,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..enumerate import _lattice_window
-from ..grid import bit_of
+from ..world.enumerate import lattice_window
+from ..world.grid import bit_of
 from . import MAX_ROBOTS
 from .jit import njit
 
 __all__ = ["animal_cells"]
 
-_STRIDE_SHIFT = 5  # _STRIDE = 32 in verifier.grid
+_STRIDE_SHIFT = 5  # _STRIDE = 32 in verifier.world.grid
 
 
 @njit(cache=True, inline="always")
@@ -83,7 +83,7 @@ def _redelmeier(n, mirror, nbr, nbr_len, cell_c, cell_h, origin, out, fill):
     """Run the enumeration for ``n >= 2``; count the animals kept and, if ``fill``, write them.
 
     ``nbr[i, :nbr_len[i]]`` are the window neighbours of bit index ``i`` in
-    ``_lattice_window`` order; ``cell_c``/``cell_h`` decode a bit index.
+    ``lattice_window`` order; ``cell_c``/``cell_h`` decode a bit index.
     """
     size = nbr.shape[0]
     cap = 6 * n + 6
@@ -154,7 +154,7 @@ def _redelmeier(n, mirror, nbr, nbr_len, cell_c, cell_h, origin, out, fill):
 
 def _tables(n: int):
     """The neighbour table of the window for ``n`` cells and the decoding of bit indices."""
-    neighbours = _lattice_window(n)
+    neighbours = lattice_window(n)
     size = max(neighbours) + 1
     nbr = np.zeros((size, 6), np.int32)
     nbr_len = np.zeros(size, np.int32)
@@ -176,16 +176,16 @@ def animal_cells(n: int, mirror: bool) -> np.ndarray:
         Number of vertices, ``1 <= n <= 14``.
     mirror : bool
         If true, keep only the representatives that
-        :func:`verifier.enumerate.mirror_classes` yields (``mask <= mirror_packed(mask)``),
+        :func:`verifier.world.enumerate.mirror_classes` yields (``mask <= mirror_packed(mask)``),
         one per class up to translation and mirror.
 
     Returns
     -------
     numpy.ndarray
         Shape ``(count, n, 2)``, dtype ``int8``: row ``r`` holds the cells ``(c, h)`` of
-        ``verifier.grid.unpack(mask)`` for the ``r``-th mask of
-        :func:`verifier.enumerate.fixed_configurations` (or of
-        :func:`verifier.enumerate.mirror_classes` if ``mirror``), sorted by ``(h, c)``
+        ``verifier.world.grid.unpack(mask)`` for the ``r``-th mask of
+        :func:`verifier.world.enumerate.fixed_configurations` (or of
+        :func:`verifier.world.enumerate.mirror_classes` if ``mirror``), sorted by ``(h, c)``
         with the anchor ``(0, 0)`` first.
 
     Raises

@@ -1,6 +1,6 @@
 """P2 (Lemma 7) compiled: the reachable extremes of every state over the condensation.
 
-The same computation as :func:`verifier.polygon.reachable_extremes` (read its
+The same computation as :func:`verifier.properties.polygon.reachable_extremes` (read its
 docstring for why it is sound), on CSR arrays: each edge's label is the
 transform from the successor's coordinates to the state's, packed by
 :func:`verifier.engine.rounds.state_rounds`. Components are taken in Tarjan's
@@ -21,17 +21,17 @@ __all__ = ["reachable_extremes", "own_extremes", "to_root"]
 
 
 @njit(cache=True)
-def _unpack_label(label):
+def unpack_label(label):
     return (label >> 14) & 1, ((label >> 7) & 0x7F) - 64, (label & 0x7F) - 64
 
 
 @njit(cache=True)
-def _compose(m1, dc1, dh1, m2, dc2, dh2):
+def compose_transforms(m1, dc1, dh1, m2, dc2, dh2):
     return m1 ^ m2, (-dc2 if m1 else dc2) + dc1, dh2 + dh1
 
 
 @njit(cache=True)
-def _inverse(m, dc, dh):
+def inverse_transform(m, dc, dh):
     return (1, dc, -dh) if m else (0, -dc, -dh)
 
 
@@ -66,8 +66,8 @@ def to_root(indptr, indices, labels, comp, k, root, tm, tdc, tdh, seen, queue):
         for e in range(indptr[u], indptr[u + 1]):
             v = indices[e]
             if comp[v] == k and not seen[v]:
-                m, dc, dh = _unpack_label(labels[e])
-                tm[v], tdc[v], tdh[v] = _compose(tm[u], tdc[u], tdh[u], m, dc, dh)
+                m, dc, dh = unpack_label(labels[e])
+                tm[v], tdc[v], tdh[v] = compose_transforms(tm[u], tdc[u], tdh[u], m, dc, dh)
                 seen[v] = 1
                 queue[qt] = v
                 qt += 1
@@ -123,11 +123,11 @@ def reachable_extremes(indptr, indices, labels, own, comp, order, start):
             _join(total, moved)
             for e in range(indptr[u], indptr[u + 1]):
                 v = indices[e]
-                m, dc, dh = _unpack_label(labels[e])
-                m, dc, dh = _compose(tm[u], tdc[u], tdh[u], m, dc, dh)
+                m, dc, dh = unpack_label(labels[e])
+                m, dc, dh = compose_transforms(tm[u], tdc[u], tdh[u], m, dc, dh)
                 if comp[v] == k:
-                    im, idc, idh = _inverse(tm[v], tdc[v], tdh[v])
-                    lm, ldc, ldh = _compose(m, dc, dh, im, idc, idh)
+                    im, idc, idh = inverse_transform(tm[v], tdc[v], tdh[v])
+                    lm, ldc, ldh = compose_transforms(m, dc, dh, im, idc, idh)
                     if lm == 0 and ldc == 0 and ldh == 0:
                         continue
                     if ldh != 0 or (lm == 0 and ldc != 0):
@@ -150,7 +150,7 @@ def reachable_extremes(indptr, indices, labels, own, comp, order, start):
             if not bounded:
                 unbounded[u] = 1
                 continue
-            im, idc, idh = _inverse(tm[u], tdc[u], tdh[u])
+            im, idc, idh = inverse_transform(tm[u], tdc[u], tdh[u])
             _moved(total, im, idc, idh, moved)
             for j in range(5):
                 result[u, j] = moved[j]

@@ -1,6 +1,6 @@
 """P5 compiled: how many gathering points every state reaches, over the condensation.
 
-The same computation as :func:`verifier.gathering_point.reachable_points` (read its
+The same computation as :func:`verifier.properties.gathering_point.reachable_points` (read its
 docstring for why it is sound) on CSR arrays, with the transforms and the
 component order of :mod:`verifier.engine.extremes`: components in Tarjan's
 reverse topological order, transforms to a root inside a component, and the
@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .extremes import _compose, _inverse, _unpack_label, to_root
+from .extremes import compose_transforms, inverse_transform, to_root, unpack_label
 from .jit import njit
 
 __all__ = ["reachable_point_counts"]
@@ -61,8 +61,8 @@ def reachable_point_counts(indptr, indices, labels, gathered, vertex_c, vertex_h
             for e in range(indptr[u], indptr[u + 1]):
                 v = indices[e]
                 if comp[v] != k:
-                    m, dc, dh = _unpack_label(labels[e])
-                    m, dc, dh = _compose(tm[u], tdc[u], tdh[u], m, dc, dh)
+                    m, dc, dh = unpack_label(labels[e])
+                    m, dc, dh = compose_transforms(tm[u], tdc[u], tdh[u], m, dc, dh)
                     for p in range(counts[v]):
                         c, h = _apply(m, dc, dh, points[v, p, 0], points[v, p, 1])
                         count = _add(total, count, c, h)
@@ -74,17 +74,17 @@ def reachable_point_counts(indptr, indices, labels, gathered, vertex_c, vertex_h
             for e in range(indptr[u], indptr[u + 1]):
                 v = indices[e]
                 if comp[v] == k:
-                    m, dc, dh = _unpack_label(labels[e])
-                    m, dc, dh = _compose(tm[u], tdc[u], tdh[u], m, dc, dh)
-                    im, idc, idh = _inverse(tm[v], tdc[v], tdh[v])
-                    lm, ldc, ldh = _compose(m, dc, dh, im, idc, idh)
+                    m, dc, dh = unpack_label(labels[e])
+                    m, dc, dh = compose_transforms(tm[u], tdc[u], tdh[u], m, dc, dh)
+                    im, idc, idh = inverse_transform(tm[v], tdc[v], tdh[v])
+                    lm, ldc, ldh = compose_transforms(m, dc, dh, im, idc, idh)
                     c, h = _apply(lm, ldc, ldh, total[0, 0], total[0, 1])
                     count = _add(total, count, c, h)
         for q in range(lo, hi):
             u = order[q]
             seen[u] = 0
             counts[u] = count
-            im, idc, idh = _inverse(tm[u], tdc[u], tdh[u])
+            im, idc, idh = inverse_transform(tm[u], tdc[u], tdh[u])
             for p in range(count):
                 points[u, p, 0], points[u, p, 1] = _apply(im, idc, idh, total[p, 0], total[p, 1])
     return counts

@@ -69,8 +69,8 @@ class LazyGraph:
     ``initial``, ``index``, ``transitions``) over a compiled graph of ``model``'s rounds.
 
     ``model`` is the python model whose ``successors`` the compiled search mirrors (an
-    :class:`verifier.ssync.SsyncModel`, :class:`verifier.fsync.FsyncModel` or
-    :class:`verifier.epochs.EpochModel`); ``mirror`` whether keys are reduced by mirror.
+    :class:`verifier.models.ssync.SsyncModel`, :class:`verifier.models.fsync.FsyncModel` or
+    :class:`verifier.models.epochs.EpochModel`); ``mirror`` whether keys are reduced by mirror.
     """
 
     def __init__(self, compiled, model, mirror: bool):

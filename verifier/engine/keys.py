@@ -1,19 +1,19 @@
 """States as fixed-width integer keys (docs/spec.md §4: robot multisets up to translation, and mirror).
 
 A state of ``n`` robots is translated so that its lowest layer's leftmost vertex
-is ``(0, 0)`` (the anchor of :func:`verifier.grid.normalise`); each robot becomes
+is ``(0, 0)`` (the anchor of :func:`verifier.world.grid.normalise`); each robot becomes
 one *code* ``pos << abits | attr``: ``pos = h * row + k`` with the half-column
 ``k = (c + coff - (h & 1)) // 2`` (``row`` a power of two; vertices of a row share the parity of ``c``,
-so half the columns suffice, as in :func:`verifier.grid.pack`), and ``attr`` the
+so half the columns suffice, as in :func:`verifier.world.grid.pack`), and ``attr`` the
 small integer a model folds into a robot (its frame, the epoch graph's
 activated flag, ...). Codes sorted ascending are robots in ``(h, c, attr)``
-order, the order of :mod:`verifier.configuration`'s groups; ``per_word`` codes
+order, the order of :mod:`verifier.world.configuration`'s groups; ``per_word`` codes
 fill each ``uint64`` word, so a key is ``words`` words (two for n <= 13 with no
 attribute, two for the epoch graph at n = 12).
 
 Where the mirror image is a second canonical candidate (frames irrelevant and a
 mirror-invariant table), the image kept is the one
-:func:`verifier.configuration.canonical_state` keeps: the smaller tuple of
+:func:`verifier.world.configuration.canonical_state` keeps: the smaller tuple of
 groups ``(c, h, frame, count)``. So a key decodes to exactly the python engine's
 state, the two engines number states in the same order, and the transform of
 every edge is the python engine's transform.
@@ -200,7 +200,7 @@ def _mirrored(lay, codes, spare):
 @njit(cache=True)
 def _mirror_smaller(lay, codes):
     """Whether the mirror image of sorted ``codes`` is the smaller tuple of groups
-    ``(c, h, attr, count)`` (the order :func:`verifier.configuration.canonical_state` keeps
+    ``(c, h, attr, count)`` (the order :func:`verifier.world.configuration.canonical_state` keeps
     the smaller image by), decided without building the image: the image's groups
     are generated in their order (rows ascending; a row's vertices right to left; a
     vertex's robots in order), and the comparison usually ends within the first rows."""
@@ -260,7 +260,7 @@ def canonical_key(lay, cs, hs, attrs, mirror, codes, spare, out):
     """Canonicalise robots ``(cs, hs, attrs)`` into the key ``out``.
 
     Returns the transform from the canonical coordinates back to the given ones
-    as ``(mirrored, dc, dh)`` (:data:`verifier.configuration.Transform`), with
+    as ``(mirrored, dc, dh)`` (:data:`verifier.world.configuration.Transform`), with
     ``dh = OUT_OF_BOUNDS`` if the configuration exceeds the layout's bounds.
     ``codes`` and ``spare`` are scratch arrays of ``n`` int64.
     """
@@ -313,7 +313,7 @@ def encode_groups(lay: Layout, groups, mirror: bool) -> tuple[np.ndarray, tuple]
 
 
 def decode_key(lay: Layout, key) -> tuple[tuple[int, int, int, int], ...]:
-    """The state of a key as :mod:`verifier.configuration` writes it: groups
+    """The state of a key as :mod:`verifier.world.configuration` writes it: groups
     ``(c, h, attr, count)`` sorted by ``(h, c, attr)``."""
     codes = np.zeros(lay.n, dtype=np.int64)
     unpack_codes(lay.array, np.asarray(key, dtype=np.uint64), codes)

@@ -7,9 +7,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..configuration import FRAME_NAMES
-from ..grid import S, STAY, frame_view
-from ..rules import is_extreme
+from ..world.configuration import FRAME_NAMES
+from ..world.grid import STAY, S, frame_view
+from ..world.rules import is_extreme
 from .keys import Layout, layout
 from .rounds import FSYNC, SSYNC
 
@@ -38,7 +38,7 @@ class Tables(NamedTuple):
 
 
 def tables_of(model) -> Tables:
-    """The arrays of a :class:`verifier.ssync.SsyncModel` (or its FSYNC subclass)."""
+    """The arrays of a :class:`verifier.models.ssync.SsyncModel` (or its FSYNC subclass)."""
     frames = len(FRAME_NAMES)
     gmove = np.array(model.global_move, dtype=np.int64)
     l3bad = np.zeros((frames, 64), dtype=np.uint8)

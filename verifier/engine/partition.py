@@ -1,4 +1,4 @@
-"""One worker's share of a hash-partitioned breadth-first search (:mod:`verifier.cluster`).
+"""One worker's share of a hash-partitioned breadth-first search (:mod:`verifier.checking.cluster`).
 
 Every state has exactly one owner, ``owner_of(key) = (hash >> 33) % parts`` (the
 high bits of the hash: the owner's own table probes with the low bits, which would
@@ -47,15 +47,7 @@ from ..explore import SearchLimit
 from .jit import njit
 from .keys import hash_key
 from .rounds import MAX_ROUNDS
-from .search import (
-    CompiledGraph,
-    OutOfLayout,
-    _bounds_pass,
-    _grow,
-    _probe,
-    _rehash,
-    _rounds_pass,
-)
+from .search import CompiledGraph, OutOfLayout, bounds_pass, grown, probe_slot, rehash, rounds_pass
 
 __all__ = ["Partition", "owner_of", "gather", "rank_levels", "STEP_CHECKS", "CHUNK"]
 
@@ -125,7 +117,7 @@ def _receive(table, keys, count, words, level, batch_keys, batch_codes, depth, d
     """Insert a batch's keys; new ones are the next level, with the smallest code seen.
     ``targets`` gets each key's local index. Returns the new count."""
     for e in range(len(batch_codes)):
-        slot, j = _probe(table, keys, batch_keys[e], words)
+        slot, j = probe_slot(table, keys, batch_keys[e], words)
         if j < 0:
             j = count
             for w in range(words):
@@ -204,7 +196,7 @@ class Partition:
         self.disc[:m] = -1
         self.depth[:m] = 0
         self.count = m
-        self.table = _rehash(self.keys, m, 1 << max(11, (2 * m + 1).bit_length()), self.words)
+        self.table = rehash(self.keys, m, 1 << max(11, (2 * m + 1).bit_length()), self.words)
         self.level_start.append(m)
         self.received = [[] for _ in range(self.parts)]
 
@@ -231,7 +223,7 @@ class Partition:
         numba.set_num_threads(max(1, min(self.threads, numba.config.NUMBA_NUM_THREADS)))
         try:
             bound = np.zeros(m, dtype=np.int64)
-            _bounds_pass(self.lay, self.keys, start, stop, mode, gmove, frame_shift, bound)
+            bounds_pass(self.lay, self.keys, start, stop, mode, gmove, frame_shift, bound)
             if bound.max(initial=0) > MAX_ROUNDS:
                 raise SearchLimit(f"a state has more than {MAX_ROUNDS} rounds")
             offsets = np.zeros(m + 1, dtype=np.int64)
@@ -242,7 +234,7 @@ class Partition:
             counts = np.zeros(m, dtype=np.int64)
             flags = np.zeros(m, dtype=np.uint16)
             bad = np.zeros((m, 3), dtype=np.int64)
-            _rounds_pass(self.lay, self.keys, _NO_TABLE, start, stop, mode, mirror, gmove, frame_shift, l3bad,
+            rounds_pass(self.lay, self.keys, _NO_TABLE, start, stop, mode, mirror, gmove, frame_shift, l3bad,
                          l6, offsets, out_keys, out_labels, _NOT_FOUND, counts, flags, bad, False)
         finally:
             numba.set_num_threads(previous)
@@ -354,12 +346,12 @@ class Partition:
         self.sent[:] = 0
 
     def _reserve(self, size: int):
-        self.keys = _grow(self.keys, size)
-        self.glob = _grow(self.glob, size)
-        self.disc = _grow(self.disc, size)
-        self.depth = _grow(self.depth, size)
+        self.keys = grown(self.keys, size)
+        self.glob = grown(self.glob, size)
+        self.disc = grown(self.disc, size)
+        self.depth = grown(self.depth, size)
         if 2 * size > len(self.table):
-            self.table = _rehash(self.keys, self.count, 1 << (2 * size - 1).bit_length(), self.words)
+            self.table = rehash(self.keys, self.count, 1 << (2 * size - 1).bit_length(), self.words)
 
 
 def rank_levels(codes: list[np.ndarray], base: int) -> list[np.ndarray]:
@@ -411,6 +403,6 @@ def gather(lay, parts: int, total: int, fetch, initial: np.ndarray, bad_edges: n
         row_start = np.zeros(len(counts), dtype=np.int64)
         np.cumsum(counts[:-1], out=row_start[1:])
         _place_rows(indptr, p["glob"], counts, row_start, p["indices"], p["labels"], indices, labels)
-    table = _rehash(keys, total, 1 << max(11, (2 * total - 1).bit_length()), lay.words)
+    table = rehash(keys, total, 1 << max(11, (2 * total - 1).bit_length()), lay.words)
     return CompiledGraph(lay, keys, table, parent, parent_edge, depth, flags, indptr, indices, labels,
                          initial, bad_edges)

@@ -1,22 +1,22 @@
 """One state's rounds and checks, compiled: the kernels behind :mod:`verifier.engine.search`.
 
 A state is decoded from its key into *groups* of interchangeable robots
-``(c, h, attr, count)`` in the order of :mod:`verifier.configuration`, and its
+``(c, h, attr, count)`` in the order of :mod:`verifier.world.configuration`, and its
 rounds are generated in the order of the python models, so both engines number
 states and edges alike:
 
-- ``SSYNC`` (:class:`verifier.ssync.SsyncModel`): how many robots of each group
+- ``SSYNC`` (:class:`verifier.models.ssync.SsyncModel`): how many robots of each group
   whose move is not ``stay`` move, as ``itertools.product`` lists the counts (the
   last mover fastest), all zero left out (a stutter);
-- ``FSYNC`` (:class:`verifier.fsync.FsyncModel`): the one round that activates
+- ``FSYNC`` (:class:`verifier.models.fsync.FsyncModel`): the one round that activates
   everybody, if anybody moves;
-- ``EPOCHS`` (:class:`verifier.epochs.EpochModel`): the reduced epoch graph, the
+- ``EPOCHS`` (:class:`verifier.models.epochs.EpochModel`): the reduced epoch graph, the
   activated flag being bit 0 of ``attr`` (``attr = 2 * frame + flag``); the
   not-yet-activated robots of a vertex move first, idle robots are activated for
   free, and a round that activates everybody ends the epoch (flags cleared).
 
 The checks of docs/spec.md §7 that one state or one round decides are evaluated here,
-from the same definitions as :mod:`verifier.properties` (each flag below names
+from the same definitions as :mod:`verifier.properties.catalog` (each flag below names
 the lemma): the state's flags, and for the step properties the first round
 (edge ordinal) that breaks each.
 """
@@ -57,7 +57,7 @@ _DH = np.array([2, 1, -1, -2, -1, 1, 0], dtype=np.int64)
 @njit(cache=True)
 def scratch(lay):
     """Work arrays for one thread: ``ints`` (rows of ``n + 1`` int64 for groups, moves,
-    robots, cells) and ``occ`` (the occupancy grid of :func:`_views`), reused for every state."""
+    robots, cells) and ``occ`` (the occupancy grid of :func:`key_views`), reused for every state."""
     ints = np.zeros((20, max(lay[0] + 1, 2)), dtype=np.int64)
     occ = np.zeros((lay[4] + 4) * (2 * lay[2] + 5), dtype=np.uint8)
     return ints, occ
@@ -72,7 +72,7 @@ def _distance(c1, h1, c2, h2):
 
 
 @njit(cache=True)
-def _groups(lay, key, codes, gc, gh, ga, gk):
+def key_groups(lay, key, codes, gc, gh, ga, gk):
     """Decode a key into groups; returns their number."""
     unpack_codes(lay, key, codes)
     n = lay[0]
@@ -89,7 +89,7 @@ def _groups(lay, key, codes, gc, gh, ga, gk):
 
 
 @njit(cache=True)
-def _views(lay, ng, gc, gh, occ, views, stack_c, stack_h):
+def key_views(lay, ng, gc, gh, occ, views, stack_c, stack_h):
     """Each group's global view; returns (number of vertices, connected)."""
     width = 2 * lay[2] + 5
     base = lay[2] + 2
@@ -229,8 +229,8 @@ def _after(ng, gc, gh, ga, gk, moves, act, cs, hs, attrs):
 def round_bound(lay, key, mode, gmove, frame_shift, ints, occ):
     """Flags of a state and an upper bound on its number of rounds (0 if not expanded)."""
     codes, gc, gh, ga, gk, views, moves = ints[0], ints[1], ints[2], ints[3], ints[4], ints[5], ints[6]
-    ng = _groups(lay, key, codes, gc, gh, ga, gk)
-    vertices, connected = _views(lay, ng, gc, gh, occ, views, ints[16], ints[17])
+    ng = key_groups(lay, key, codes, gc, gh, ga, gk)
+    vertices, connected = key_views(lay, ng, gc, gh, occ, views, ints[16], ints[17])
     if mode == EPOCHS:
         if vertices == 1:
             return GATHERED, 0
@@ -278,8 +278,8 @@ def state_rounds(lay, key, mode, mirror, gmove, frame_shift, l3bad, l6, ints, oc
     codes, gc, gh, ga, gk, views, moves = ints[0], ints[1], ints[2], ints[3], ints[4], ints[5], ints[6]
     act, cs, hs, attrs, spare, movers = ints[7], ints[8], ints[9], ints[10], ints[11], ints[12]
     n = lay[0]
-    ng = _groups(lay, key, codes, gc, gh, ga, gk)
-    vertices, connected = _views(lay, ng, gc, gh, occ, views, ints[16], ints[17])
+    ng = key_groups(lay, key, codes, gc, gh, ga, gk)
+    vertices, connected = key_views(lay, ng, gc, gh, occ, views, ints[16], ints[17])
     for k in range(3):
         bad_edge[k] = -1
     if mode == EPOCHS:
@@ -341,7 +341,7 @@ def state_rounds(lay, key, mode, mirror, gmove, frame_shift, l3bad, l6, ints, oc
 @njit(cache=True)
 def _epoch_rounds(lay, key, mirror, gmove, ints, ng, gc, gh, ga, gk, views, vertices,
                   tmp_key, out_keys, out_labels, base):
-    """The rounds of an epoch state (:class:`verifier.epochs.EpochModel.successors`)."""
+    """The rounds of an epoch state (:class:`verifier.models.epochs.EpochModel.successors`)."""
     if vertices == 1:
         return 0, GATHERED
     codes, cs, hs, attrs, spare = ints[0], ints[8], ints[9], ints[10], ints[11]

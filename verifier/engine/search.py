@@ -77,7 +77,7 @@ class CompiledGraph:
 
 
 @njit(cache=True)
-def _probe(table, keys, key, words):
+def probe_slot(table, keys, key, words):
     """``(slot, index)``: the slot holding ``key`` and its state, or the empty slot where it
     belongs and -1 (linear probing)."""
     mask = len(table) - 1
@@ -98,13 +98,13 @@ def _probe(table, keys, key, words):
 
 @njit(cache=True)
 def lookup(table, keys, key, words):
-    return _probe(table, keys, key, words)[1]
+    return probe_slot(table, keys, key, words)[1]
 
 
 @njit(cache=True)
 def _insert(table, keys, count, key, words):
     """Index of ``key``, adding it as state ``count`` if new; returns (index, added)."""
-    slot, j = _probe(table, keys, key, words)
+    slot, j = probe_slot(table, keys, key, words)
     if j >= 0:
         return j, False
     for w in range(words):
@@ -114,7 +114,7 @@ def _insert(table, keys, count, key, words):
 
 
 @njit(cache=True)
-def _rehash(keys, count, size, words):
+def rehash(keys, count, size, words):
     table = np.full(size, -1, dtype=np.int32)
     mask = size - 1
     for j in range(count):
@@ -146,7 +146,7 @@ def _blocks(start, stop, parts):
 
 
 @njit(cache=True, parallel=True, nogil=True)
-def _bounds_pass(lay, keys, start, stop, mode, gmove, frame_shift, bound):
+def bounds_pass(lay, keys, start, stop, mode, gmove, frame_shift, bound):
     """Upper bounds on the rounds of states ``start..stop`` (0 for states not expanded)."""
     size, nblocks = _blocks(start, stop, 64)
     for b in prange(nblocks):
@@ -156,7 +156,7 @@ def _bounds_pass(lay, keys, start, stop, mode, gmove, frame_shift, bound):
 
 
 @njit(cache=True, parallel=True, nogil=True)
-def _rounds_pass(lay, keys, table, start, stop, mode, mirror, gmove, frame_shift, l3bad, l6,
+def rounds_pass(lay, keys, table, start, stop, mode, mirror, gmove, frame_shift, l3bad, l6,
                  offsets, out_keys, out_labels, found, counts, flags, bad, look):
     """Every round of states ``start..stop`` into the buffers, successors looked up in
     ``table`` if ``look`` (a partition leaves that to the successors' owners)."""
@@ -214,7 +214,7 @@ def _insert_pass(lay, keys, table, count, start, stop, offsets, out_keys, out_la
     return count, nedges
 
 
-def _grow(a: np.ndarray, size: int) -> np.ndarray:
+def grown(a: np.ndarray, size: int) -> np.ndarray:
     if len(a) >= size:
         return a
     new = np.empty((max(size, len(a) + len(a) // 2),) + a.shape[1:], dtype=a.dtype)
@@ -272,34 +272,34 @@ def search(lay, init_keys: np.ndarray, *, mode: int, mirror: bool, gmove, frame_
             stop = min(count, head + CHUNK)
             m = stop - head
             bound = np.zeros(m, dtype=np.int64)
-            _bounds_pass(la, keys, head, stop, mode, gmove, frame_shift, bound)
+            bounds_pass(la, keys, head, stop, mode, gmove, frame_shift, bound)
             if bound.max(initial=0) > MAX_ROUNDS:
                 raise SearchLimit(f"a state has more than {MAX_ROUNDS} rounds")
             offsets = np.zeros(m + 1, dtype=np.int64)
             np.cumsum(bound, out=offsets[1:])
             total = int(offsets[-1])
-            out_keys = buffers["keys"] = _grow(buffers.get("keys", np.zeros((0, words), np.uint64)), total)
-            out_labels = buffers["labels"] = _grow(buffers.get("labels", np.zeros(0, label_dtype)), total)
-            found = buffers["found"] = _grow(buffers.get("found", np.zeros(0, np.int64)), total)
+            out_keys = buffers["keys"] = grown(buffers.get("keys", np.zeros((0, words), np.uint64)), total)
+            out_labels = buffers["labels"] = grown(buffers.get("labels", np.zeros(0, label_dtype)), total)
+            found = buffers["found"] = grown(buffers.get("found", np.zeros(0, np.int64)), total)
             counts = np.zeros(m, dtype=np.int64)
             flags_in = np.zeros(m, dtype=np.uint16)
             bad = np.zeros((m, 3), dtype=np.int64)
-            _rounds_pass(la, keys, table, head, stop, mode, mirror, gmove, frame_shift, l3bad, l6,
+            rounds_pass(la, keys, table, head, stop, mode, mirror, gmove, frame_shift, l3bad, l6,
                          offsets, out_keys, out_labels, found, counts, flags_in, bad, True)
             if counts.min(initial=0) < 0:
                 raise OutOfLayout("a successor lies outside the key layout")
             new_edges = int(counts.sum())
             need = count + new_edges
-            keys = _grow(keys, need)
-            parent = _grow(parent, need)
-            parent_edge = _grow(parent_edge, need)
-            depth = _grow(depth, need)
-            flags = _grow(flags, need)
-            indptr = _grow(indptr, need + 1)
-            indices = _grow(indices, nedges + new_edges)
-            labels = _grow(labels, nedges + new_edges)
+            keys = grown(keys, need)
+            parent = grown(parent, need)
+            parent_edge = grown(parent_edge, need)
+            depth = grown(depth, need)
+            flags = grown(flags, need)
+            indptr = grown(indptr, need + 1)
+            indices = grown(indices, nedges + new_edges)
+            labels = grown(labels, nedges + new_edges)
             if 2 * need > len(table):
-                table = _rehash(keys, count, 1 << (2 * need - 1).bit_length(), words)
+                table = rehash(keys, count, 1 << (2 * need - 1).bit_length(), words)
             count, nedges = _insert_pass(la, keys, table, count, head, stop, offsets, out_keys, out_labels,
                                          found, counts, flags_in, bad, parent, parent_edge, depth, flags,
                                          indptr, indices, labels, nedges, bad_edges)

@@ -1,7 +1,7 @@
 """P4 compiled: exact worst-case epochs on the reduced epoch graph, and FSYNC rounds.
 
-:func:`epoch_values` is :func:`verifier.epochs.epoch_values` on CSR arrays (the
-soundness of the reduced graph is argued in :mod:`verifier.epochs`): components
+:func:`epoch_values` is :func:`verifier.models.epochs.epoch_values` on CSR arrays (the
+soundness of the reduced graph is argued in :mod:`verifier.models.epochs`): components
 in reverse topological order share the best value over the rounds leaving them,
 1 for a round into a gathered state, plus 1 for a round that ends the epoch; a
 round that ends the epoch inside a component is a fair livelock, and the values
@@ -50,10 +50,10 @@ def epoch_values(indptr, indices, labels, flags, comp, order, start):
 def fsync_rounds(indptr, indices, flags, starts, limit):
     """Rounds until gathered when everybody is activated every round, from each of ``starts``
     in an SSYNC or FSYNC state graph; -1 if the run repeats a configuration first (or
-    needs more than ``limit`` rounds), as :func:`verifier.epochs.fsync_rounds` says.
+    needs more than ``limit`` rounds), as :func:`verifier.models.epochs.fsync_rounds` says.
 
     The FSYNC round of a state is its last round in the graph: the one that moves
-    every robot that wants to (:class:`verifier.ssync.SsyncModel` lists the counts in
+    every robot that wants to (:class:`verifier.models.ssync.SsyncModel` lists the counts in
     ``itertools.product`` order, all at their maximum last; FSYNC has only that one).
     Following it is a walk in a functional graph, so every state's value is computed
     once: 0 on a gathered state, -1 on a cycle or where nobody moves.

@@ -1,12 +1,12 @@
 """Which views occur: every (frame, global view) of a robot in a connected state of a
-compiled graph (the views whose moves the exploration reads, :mod:`verifier.synthesize`)."""
+compiled graph (the views whose moves the exploration reads, :mod:`verifier.studies.synthesize`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from .jit import njit
-from .rounds import _groups, _views, scratch
+from .rounds import key_groups, key_views, scratch
 
 __all__ = ["seen_views"]
 
@@ -18,8 +18,8 @@ def _seen(lay, keys, flags, expanded, frame_shift, frames, out):
     for i in range(len(keys)):
         if (flags[i] & expanded) == 0:
             continue
-        ng = _groups(lay, keys[i], codes, gc, gh, ga, gk)
-        _views(lay, ng, gc, gh, occ, views, ints[16], ints[17])
+        ng = key_groups(lay, keys[i], codes, gc, gh, ga, gk)
+        key_views(lay, ng, gc, gh, occ, views, ints[16], ints[17])
         for g in range(ng):
             f = ga[g] >> frame_shift
             if f < frames:

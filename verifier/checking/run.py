@@ -1,0 +1,247 @@
+"""One verification run: for n = 1..N, explore every schedule from every initial
+configuration and check each property of docs/spec.md §7, keeping for each the first n at
+which it fails and a shortest counterexample there (docs/spec.md §8).
+
+Fewest robots: n ascends and a property's search stops at the first n that
+violates it. Shortest: each n is explored breadth first and scanned in state
+order (:mod:`verifier.checking.scans`); with batches (:mod:`verifier.checking.batches`) the
+shortest violation over all batches is kept, the earliest batch among equals.
+Which engine explores is decided here and nowhere else: the compiled engine
+(:mod:`verifier.engine`) or the python one (:mod:`verifier.explore` over the
+scheduler models); they number states alike and write the same reports.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+from ..errors import WorkerLost
+from ..explore import Limits, SearchLimit
+from ..properties.catalog import PROPERTIES, PROPERTY_IDS
+from ..traces.provenance import provenance, stamp, started_now
+from ..world.rules import RuleTable
+from .batches import (
+    BATCH_SIZE,
+    ENGINES,
+    MODELS,
+    NO_EPOCHS,
+    BatchResult,
+    Checkpoint,
+    RunSpec,
+    check_batch,
+    distinct_states,
+    merge_epochs,
+    run_batches,
+)
+from .scans import InternalError, Violation
+
+__all__ = ["Violation", "RunResult", "run", "interrupted", "resolve_engine", "AUTO_PYTHON_UP_TO", "MODELS", "ENGINES", "BATCH_SIZE", "property_rows",
+           "InternalError", "RunSpec", "BatchResult", "Checkpoint", "check_batch"]
+
+
+@dataclass
+class RunResult:
+    table: RuleTable
+    scheduler: str
+    agreement: str
+    multiplicity: bool
+    max_robots: int
+    checked: tuple[str, ...]
+    per_n: list[dict] = field(default_factory=list)
+    violations: dict[str, Violation] = field(default_factory=dict)
+    incomplete: str | None = None
+    mirror_reduced: bool = False
+    frames_explicit: bool = False
+    #: Properties that do not apply under the scheduler, with the reason.
+    not_applicable: dict[str, str] = field(default_factory=dict)
+    #: Why P4 could not be computed (P3 fails: epochs are unbounded), if so.
+    epochs_unavailable: str | None = None
+    #: For the largest n with epochs: worst-case epochs -> number of initial configurations.
+    epochs_distribution: dict[int, int] | None = None
+    #: A schedule attaining the worst case at the largest n with epochs (a P4 trace).
+    witness: dict | None = None
+    #: With a partitioned cluster run: n -> per worker, states owned, bytes sent and received.
+    cluster_stats: dict[int, list[dict]] = field(default_factory=dict)
+    #: When the run started (UTC, docs/spec.md §11; a timing field).
+    started_utc: str = ""
+
+    @property
+    def finished_n(self) -> int:
+        """The largest n whose search finished (0 if none did)."""
+        return self.per_n[-1]["n"] if self.per_n else 0
+
+    @property
+    def provenance(self) -> dict:
+        """What the run was made from (:func:`verifier.traces.provenance.provenance`)."""
+        return provenance(self.table, self.started_utc)
+
+    @property
+    def status(self) -> str:
+        if self.violations:
+            return "violated"
+        return "incomplete" if self.incomplete else "holds"
+
+
+def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreement: str = "one-axis",
+        multiplicity: bool = False, properties=PROPERTY_IDS, symmetry: bool = True,
+        stop_at_first: bool = False, stop_when_settled: bool = False, engine: str = "compiled",
+        max_states: int | None = None, max_memory: int | None = None,
+        jobs: int = 1, batch_size: int | None = None, checkpoint=None, cluster=None,
+        progress=None) -> RunResult:
+    """Check ``table`` for every n up to ``max_robots`` under ``scheduler`` (docs/spec.md §5).
+
+    The compiled engine explores each n as one graph, with ``jobs`` threads or, given
+    ``cluster`` (a ``distributed.Client``), partitioned over the cluster's workers by
+    a hash of each state (:mod:`verifier.checking.cluster`; ``cluster_stats[n]`` then gets the
+    per-worker figures). The python engine (and the compiled one given
+    ``batch_size``) checks batches of ``batch_size`` initial configurations (default
+    :data:`BATCH_SIZE`), in ``jobs`` processes or as tasks on ``cluster``. With
+    ``checkpoint`` (a directory) finished batches are saved and a rerun of the same
+    command resumes from them. ``progress(n, batches done, batches)`` is called as
+    batches finish.
+    """
+    if engine not in ENGINES:
+        raise ValueError(f"unknown engine {engine!r}")
+    model = MODELS[scheduler](table, agreement, symmetry)
+    if scheduler == "async":
+        engine = "python"
+    one_graph = engine == "compiled" and batch_size is None
+    batch_size = batch_size or BATCH_SIZE
+    spec = RunSpec(table, scheduler, agreement, symmetry,
+                   "P4" in properties and "P4" not in model.not_applicable, Limits(max_states, max_memory),
+                   engine, multiplicity)
+    store = Checkpoint(checkpoint, spec, multiplicity, properties, None if one_graph else batch_size) \
+        if checkpoint else None
+    result = RunResult(table, model.scheduler, agreement, multiplicity, max_robots, tuple(properties),
+                       mirror_reduced=model.mirror, frames_explicit=model.frames_explicit,
+                       not_applicable=dict(model.not_applicable), started_utc=started_now())
+    searcher = None
+    if one_graph and cluster is not None:
+        from .cluster import ClusterSearch
+        searcher = ClusterSearch(cluster)
+        result.cluster_stats = searcher.stats
+        cluster = None  # the workers own states; they do not run batches
+    try:
+        for n in range(1, max_robots + 1):
+            started = time.perf_counter()
+            if one_graph:
+                batches = [None]
+            else:
+                initial = model.initial_states(n, multiplicity)
+                batches = [initial[i:i + batch_size] for i in range(0, len(initial), batch_size)]
+            wanted = frozenset(p for p in result.checked
+                               if p not in result.violations and p not in result.not_applicable)
+            blocked = bool(result.epochs_unavailable) or any(p in result.violations for p in ("P1", "P3"))
+            if blocked and not result.epochs_unavailable:
+                v = result.violations.get("P1") or result.violations["P3"]
+                result.epochs_unavailable = f"{v.prop} fails at n = {v.n}: some schedules never gather"
+            done = run_batches(spec, n, batches, wanted, blocked, jobs, store, progress, cluster, searcher)
+            found: dict[str, list] = {}
+            for batch in done:
+                for prop, violations in batch.found.items():
+                    found.setdefault(prop, []).extend(violations)
+            epochs = merge_epochs(result, n, done, found) if spec.measure_epochs and not blocked else dict(NO_EPOCHS)
+            for prop, violations in found.items():
+                # Shortest first; among equals the earliest batch, as in a single process.
+                result.violations[prop] = min(violations, key=lambda v: len(v.trace["steps"]))
+            # Fewest robots first, then the order of docs/spec.md §7, whatever order the scans found them in.
+            result.violations = dict(sorted(result.violations.items(),
+                                            key=lambda item: (item[1].n, PROPERTY_IDS.index(item[0]))))
+            result.per_n.append({"n": n, "initial_configurations": sum(b.initial for b in done),
+                                 "batches": len(batches),
+                                 "states": distinct_states(done),
+                                 "states_stored": sum(b.states for b in done),
+                                 "transitions": sum(b.transitions for b in done),
+                                 **epochs, "seconds": round(time.perf_counter() - started, 3)})
+            if stop_at_first and result.violations:
+                break
+            if stop_when_settled and _settled(result):
+                break
+    except SearchLimit as exc:
+        result.incomplete = f"limit reached at n = {n}: {exc}"
+    except MemoryError:
+        result.incomplete = f"out of memory at n = {n}"
+    except KeyboardInterrupt as exc:
+        result.incomplete = f"{interrupted(exc)} at n = {n}"
+    except WorkerLost as exc:
+        result.incomplete = str(exc)
+    _record_provenance(result)
+    return result
+
+
+def _record_provenance(result: RunResult) -> None:
+    """Every trace of the run records where it came from (docs/spec.md §8, §11)."""
+    traces = [v.trace for v in result.violations.values()] + ([result.witness] if result.witness else [])
+    if traces:
+        stamp(traces, result.provenance)
+
+
+def interrupted(exc: KeyboardInterrupt) -> str:
+    """``interrupted``, naming the signal when there is one (``verify`` raises
+    KeyboardInterrupt("SIGTERM") on SIGTERM and SIGHUP; Ctrl-C gives none)."""
+    return f"interrupted by {exc}" if str(exc) else "interrupted"
+
+
+#: Up to this many robots ``engine="auto"`` (``verify``'s default) checks on the python engine:
+#: its whole search then takes less time than numba's start (about 0.9 s warm), and both
+#: engines write the same reports (tests/test_engines.py). Measured: ``verify --max-robots 5``
+#: warm, 0.50 s whole process on the python engine against 1.19 s on the compiled one; at 6
+#: robots the two are even (1.07 s against 1.13 s).
+AUTO_PYTHON_UP_TO = 5
+
+
+def resolve_engine(engine: str, max_robots: int, cluster=None) -> str:
+    """The engine ``engine`` names: ``auto`` is the python engine for small searches (up to
+    :data:`AUTO_PYTHON_UP_TO` robots, no cluster), the compiled one otherwise."""
+    if engine != "auto":
+        return engine
+    return "python" if max_robots <= AUTO_PYTHON_UP_TO and cluster is None else "compiled"
+
+
+def _settled(result: RunResult) -> bool:
+    """Whether no larger n can change the verdict of any checked property: each is
+    violated, does not apply, or (P4) cannot be measured because P1 or P3 fails."""
+    return all(p in result.violations or p in result.not_applicable
+               or (p == "P4" and ("P1" in result.violations or "P3" in result.violations))
+               for p in result.checked)
+
+
+def property_rows(result: RunResult) -> list[dict]:
+    """One row per property: status, first violating n, kind, and ``holds_up_to``.
+
+    ``holds_up_to`` is the largest n for which the property holds for every swarm of up
+    to n robots: ``max_robots`` when it holds over a complete search, the n before its
+    first violation when violated (n ascends, so every smaller n was searched whole),
+    and the largest finished n when the search stopped early. A search that stopped
+    early (interrupted, capped, or a study's ``stop_at_first``) keeps what it settled:
+    such a property reads ``holds for n <= K`` (K >= 1), or ``not checked`` if no n
+    finished.
+    """
+    rows = []
+    for p in PROPERTIES:
+        v = result.violations.get(p.id)
+        up_to = None
+        if p.id not in result.checked:
+            status, reason = "not checked", "not selected with --properties"
+        elif p.id in result.not_applicable:
+            status, reason = "not checked", result.not_applicable[p.id]
+        elif p.id == "P4" and v is None and result.epochs_unavailable:
+            status, reason = "not checked", result.epochs_unavailable
+        elif v is not None:
+            status, reason, up_to = "violated", v.description, v.n - 1
+        elif result.finished_n < result.max_robots and result.finished_n:
+            # Interrupted, capped, or stopped once the verdict was settled (studies).
+            up_to = result.finished_n
+            why = f"search incomplete ({result.incomplete})" if result.incomplete else \
+                f"search stopped after n = {up_to}"
+            status, reason = f"holds for n <= {up_to}", why
+        elif result.incomplete:
+            status, reason = "not checked", f"search incomplete ({result.incomplete})"
+        else:
+            status, reason, up_to = "holds", "", result.max_robots
+        rows.append({"id": p.id, "lemma": p.lemma, "title": p.title, "status": status,
+                     "first_violation_n": v.n if v else None, "kind": v.kind if v else None,
+                     "reason": reason, "holds_up_to": up_to})
+    return rows
+

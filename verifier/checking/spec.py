@@ -1,0 +1,58 @@
+"""What one batch of a run is and what it gives back, shared by both engines: the
+:class:`RunSpec` a batch is checked under (it rebuilds its model in any process), the
+:class:`BatchResult` either engine returns, the scheduler models and the engines.
+
+It sits below :mod:`verifier.checking.batches` (which runs batches) and :mod:`verifier.checking.compiled_batch`
+(the compiled engine's batch), so that neither imports the other for these types.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..explore import Limits
+from ..models.asynchronous import AsyncModel
+from ..models.fsync import FsyncModel
+from ..models.ssync import SsyncModel
+from ..world.rules import RuleTable
+
+__all__ = ["RunSpec", "BatchResult", "MODELS", "ENGINES"]
+
+#: The scheduler models (docs/spec.md §5) by ``--scheduler`` name.
+MODELS = {"ssync": SsyncModel, "fsync": FsyncModel, "async": AsyncModel}
+
+#: The engines (``--engine``): the compiled one (numba kernels, :mod:`verifier.engine`) and
+#: the python one (the readable path and the oracle); ASYNC runs on the python engine.
+ENGINES = ("compiled", "python")
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Everything a batch needs to rebuild the model in another process."""
+
+    table: RuleTable
+    scheduler: str
+    agreement: str
+    symmetry: bool
+    measure_epochs: bool
+    limits: Limits
+    engine: str = "python"
+    multiplicity: bool = False
+
+    def model(self):
+        return MODELS[self.scheduler](self.table, self.agreement, self.symmetry)
+
+
+@dataclass
+class BatchResult:
+    initial: int
+    states: int
+    transitions: int
+    found: dict
+    epochs: dict | None
+    #: One row per state the batch stored (its key, or a 128-bit digest of a python
+    #: state), so that a run of several batches can count distinct states; None for a
+    #: whole n explored as one graph.
+    digests: np.ndarray | None = field(default=None, compare=False, repr=False)

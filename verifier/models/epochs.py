@@ -1,0 +1,241 @@
+"""Exact worst-case gathering time in epochs under SSYNC (docs/spec.md §6; Theorems 3-4, P4).
+
+An *epoch* is the shortest run of rounds, from where the previous one ended, in
+which every robot is activated at least once; the gathering time of a schedule
+is the index of the epoch in which the configuration becomes gathered. We want
+the maximum over all SSYNC schedules, exactly, and a schedule attaining it.
+
+The naive computation runs over (labelled configuration, set A of robots
+activated in the current epoch) with all 2^n - 1 activation subsets per round.
+This module computes the same maximum over a much smaller graph, using three
+facts.
+
+1. *Monotonicity.* From the same configuration, a larger A never lowers the
+   maximum: any schedule can be replayed with more robots already activated,
+   and an epoch that starts no later ends no later (its end is the first round
+   by which every robot has been activated since its start), so by induction
+   every epoch boundary comes no later and the gathering round falls in an
+   epoch of equal or higher index.
+2. *Free activation.* Activating a robot whose move is ``stay`` changes the
+   configuration not at all and only enlarges A, so by (1) the adversary loses
+   nothing by activating every such robot in every round. Rounds are therefore
+   a choice of how many robots of each (vertex, frame) move, all idle robots
+   activated with them; a round that moves nobody only matters when it ends
+   the epoch, and it is kept as an edge (a *stutter*) when it changes A.
+3. *Which robots of a vertex.* Robots on one vertex with one frame differ only
+   in whether they are in A. When ``x`` of them move, taking first those not
+   yet activated gives a state whose A contains that of any other choice up to
+   renaming robots, so by (1) it is the adversary's best choice. A is then
+   described by *counts*: each group is split into its activated and its
+   not-yet-activated robots.
+
+States are stored up to translation (and mirror where :mod:`verifier.models.ssync`
+allows it), the activated flag folded into the frame index (``2*frame + flag``),
+so :func:`verifier.world.configuration.canonical_state` serves unchanged.
+
+The value of a state is the maximum over its rounds of: 1 if the round gathers
+the robots (the current epoch is the one in which they gather); else 1 plus
+the value of the emptied-A state if the round ends the epoch; else the value of
+the next state. Cycles without an epoch boundary can exist (schedules that
+starve a robot; see :mod:`verifier.properties.livelock`); they are strongly connected
+components whose members share one value, the best exit. A component that
+contains an epoch boundary is a fair livelock: the maximum is unbounded, and
+P3 already fails.
+
+``tests/test_epochs.py`` compares this with the naive computation on every
+configuration of up to 5 robots and every multiplicity configuration of up to 4.
+"""
+
+from __future__ import annotations
+
+from itertools import product
+
+from ..explore import Graph, Limits, explore, strongly_connected_components
+from ..traces.document import swarm_of_state
+from ..world.configuration import apply, canonical_state, is_gathered
+from ..world.grid import OFFSETS, STAY, view_at
+
+__all__ = ["EpochModel", "Unbounded", "epoch_values", "worst_epochs", "witness_rounds", "fsync_rounds",
+           "bounds"]
+
+
+class Unbounded(Exception):
+    """A cycle with an epoch boundary: schedules of unbounded length never gather."""
+
+
+def bounds(n: int) -> dict[str, float]:
+    """The paper's upper bound (Theorem 4), the bound 2n of later work, the lower bound n/2 (Theorem 3)."""
+    return {"paper": 2.5 * (n + 1), "later_2n": 2 * n, "lower_n_over_2": n / 2}
+
+
+class EpochModel:
+    """The reduced epoch graph of one SSYNC model (see the module docstring).
+
+    A state's groups are ``(c, h, 2*frame + activated, count)``.
+    """
+
+    def __init__(self, model):
+        self.model = model
+
+    def start(self, state):
+        """The epoch state of a configuration state at the start of an epoch (A empty)."""
+        return canonical_state([(c, h, 2 * f, k) for c, h, f, k in state], self.model.mirror)[0]
+
+    def expand(self, estate) -> bool:
+        return not is_gathered(estate)
+
+    def _cells(self, estate):
+        """(vertex, frame) -> [not activated, activated] counts, in group order."""
+        cells: dict[tuple[int, int, int], list[int]] = {}
+        for c, h, f2, k in estate:
+            cells.setdefault((c, h, f2 >> 1), [0, 0])[f2 & 1] += k
+        return cells
+
+    def rounds(self, estate):
+        """Every round that matters: ``(choice, groups after, ends epoch)``; ``choice`` gives,
+        per (vertex, frame) with a move, how many robots move."""
+        cells = self._cells(estate)
+        occupied = {(c, h) for c, h, _ in cells}
+        static, options = [], []
+        for (c, h, f), (fresh, done) in cells.items():
+            move = self.model.global_move[f][view_at((c, h), occupied)]
+            if move == STAY:
+                static.append((c, h, 2 * f + 1, fresh + done))  # activated for free
+                continue
+            dc, dh = OFFSETS[move]
+            opts = []
+            for x in range(fresh + done + 1):
+                j = min(x, fresh)  # the not-yet-activated robots move first
+                after = ((c + dc, h + dh, 2 * f + 1, x), (c, h, 2 * f, fresh - j), (c, h, 2 * f + 1, done - (x - j)))
+                opts.append((x, [g for g in after if g[3]], fresh == j))
+            options.append(((c, h, f), opts))
+        keys = [key for key, _ in options]
+        for combo in product(*(opts for _, opts in options)):
+            groups = static + [g for _, gs, _ in combo for g in gs]
+            choice = tuple((key, x) for key, (x, _, _) in zip(keys, combo) if x)
+            yield choice, groups, all(done for _, _, done in combo)
+
+    def successors(self, estate):
+        out = []
+        for choice, groups, full in self.rounds(estate):
+            if full:
+                groups = [(c, h, f2 & ~1, k) for c, h, f2, k in groups]
+            nxt, transform = canonical_state(groups, self.model.mirror)
+            if nxt == estate and not full:
+                continue  # a stutter that changes nothing
+            out.append(((choice, full, transform), nxt))
+        return out
+
+
+def _gain(graph: Graph, values, j: int, full: bool) -> int:
+    if not graph.expanded[j]:
+        return 1  # the round gathers the robots in the current epoch
+    return values[j] + (1 if full else 0)
+
+
+def epoch_values(graph: Graph) -> tuple[list[int], list[int]]:
+    """The worst-case remaining epochs of every state of an epoch graph, and each state's
+    strongly connected component (numbered in reverse topological order)."""
+    value = [0] * len(graph.states)
+    component_of = [0] * len(graph.states)
+    succ = lambda i: (j for j, _ in graph.edges[i])
+    components = strongly_connected_components(range(len(graph.states)), succ)
+    for number, component in enumerate(components):
+        members = set(component)
+        best = 0
+        for u in component:
+            for v, (_, full, _) in graph.edges[u]:
+                if v in members:
+                    if full:
+                        raise Unbounded("a cycle of rounds with an epoch boundary never gathers")
+                    continue
+                best = max(best, _gain(graph, value, v, full))
+        for u in component:
+            value[u] = best
+            component_of[u] = number
+    return value, component_of
+
+
+def worst_epochs(model, states, limits: Limits = Limits()) -> tuple[Graph, list[int], list[int], dict]:
+    """The epoch graph from the given configuration states, its values and components
+    (:func:`epoch_values`), and each configuration state's epoch-start state."""
+    em = EpochModel(model)
+    starts = {s: em.start(s) for s in states}
+    graph = explore(em, list(dict.fromkeys(starts.values())), limits)
+    values, component_of = epoch_values(graph)
+    return graph, values, component_of, starts
+
+
+def next_on_witness(graph: Graph, values, component_of, i: int):
+    """An edge from ``i`` that keeps the worst case and makes progress: one that leaves the
+    state's component, or the first step of a shortest path inside it to such an edge."""
+    target = values[i]
+    frontier, parent = [i], {i: None}
+    while frontier:
+        layer = []
+        for u in frontier:
+            for j, label in graph.edges[u]:
+                leaves = component_of[j] != component_of[u] or not graph.expanded[j] or label[1]
+                if leaves and _gain(graph, values, j, label[1]) == target:
+                    while parent[u] is not None:
+                        u, (j, label) = parent[u][0], parent[u][1]
+                    return j, label
+                if not leaves and j not in parent:
+                    parent[j] = (u, (j, label))
+                    layer.append(j)
+        frontier = layer
+    raise AssertionError("no edge attains the worst case")
+
+
+def witness_rounds(model, graph: Graph, values, component_of, start_index: int):
+    """A schedule attaining the worst case from an epoch-start state, as labelled rounds.
+
+    Returns ``(swarm, rounds, boundaries)``: the labelled robots of the start
+    state, the activated robots of each round, and the rounds after which an
+    epoch ends.
+    """
+    start = swarm_of_state(graph.states[start_index], frame_shift=1)
+    swarm = start.copy()
+    activated: set[int] = set()
+    rounds, boundaries = [], []
+    i = start_index
+    while graph.expanded[i]:
+        nxt, (choice, full, _) = next_on_witness(graph, values, component_of, i)
+        flagged = [(c, h, 2 * f + (r in activated), 1) for r, ((c, h), f) in enumerate(zip(swarm.positions, swarm.frames))]
+        state, transform = canonical_state(flagged, model.mirror)
+        if state != graph.states[i]:
+            raise AssertionError("witness construction left the epoch graph")
+        woken = [r for r in range(len(swarm.positions)) if swarm.move(model.table, r) == STAY]
+        for (c, h, f), x in choice:
+            vertex = apply(transform, c, h)
+            here = [r for r in range(len(swarm.positions))
+                    if swarm.positions[r] == vertex and swarm.frames[r] == f]
+            here.sort(key=lambda r: (r in activated, r))
+            woken += here[:x]
+        swarm.step(model.table, woken)
+        activated.update(woken)
+        rounds.append(sorted(woken))
+        if full:
+            boundaries.append(len(rounds))
+            activated = set()
+        i = nxt
+    return start, rounds, boundaries
+
+
+def fsync_rounds(model, state, limit: int = 10_000) -> int | None:
+    """Rounds until gathered when every robot is activated every round (FSYNC); ``None`` if
+    the configuration repeats first (it never gathers)."""
+    seen = set()
+    rounds = 0
+    while not is_gathered(state):
+        if state in seen or rounds >= limit:
+            return None
+        seen.add(state)
+        moves = model.moves(state)
+        groups = []
+        for (c, h, f, k), m in zip(state, moves):
+            dc, dh = OFFSETS[m]
+            groups.append((c + dc, h + dh, f, k))
+        state = model.canonical(groups)[0]
+        rounds += 1
+    return rounds

@@ -1,0 +1,5 @@
+"""Studies built on checking: single-view mutants, Theorem 1's impossibility, synthesis of
+rule tables, cutoff proofs of the local lemmas for every n, Promela export, and one
+start's whole state graph."""
+
+__all__ = ["mutants", "impossibility", "synthesize", "locality", "promela", "state_graph"]

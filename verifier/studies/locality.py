@@ -1,0 +1,490 @@
+"""Cutoff arguments (``verify prove``): the lemmas that are local hold for every n.
+
+A robot's move depends only on its 1-hop view and its frame (docs/spec.md §2). A
+property whose violation is made by the moves of one or two robots is therefore
+settled for swarms of every size by checking *patches*: small connected
+configurations that reproduce those robots' views. For each such property this
+module lists its patches and gives three things:
+
+- the **argument** (*sound*): a violation in any reachable configuration, of any
+  size, shows in the first round of some patch. So if no patch shows it, the
+  property holds for every n;
+- its **cutoff**: the most robots a patch holds. For an *exact* argument under
+  SSYNC (all but P1 and deadlock freedom, see :class:`Argument`) a violation that
+  exists at all exists from an initial configuration of at most that many robots;
+- why a violating patch is a **real counterexample**: a patch is a connected
+  configuration, hence an initial configuration, and its one-round trace is
+  built and replayed by :func:`verifier.traces.replay.replay` like every trace. A patch
+  with two robots on one vertex is an initial configuration only with
+  ``--multiplicity``; without it such a patch proves nothing either way and the
+  property is reported ``inconclusive``.
+
+Each property is judged by the scheduler models' own checks (:mod:`verifier.models.ssync`),
+the ones the bounded search runs, on the patch's first round. *Local failure*
+is that check under SSYNC with only the patch's robots of interest activated; a
+property is ``proven`` when no patch fails locally. Under FSYNC every robot of
+the patch moves too, so a local failure is a counterexample only if the FSYNC
+round of the patch shows it (otherwise ``inconclusive``); the arguments below
+use only which cells are empty and how the robots of interest move, so
+``proven`` is sound under both schedulers. ASYNC has no local argument: a robot
+acts on a view that may be stale by the time it moves.
+
+As in the bounded search (docs/spec.md §7: a state that breaks P1 is not expanded),
+the lemmas speak of connected reachable configurations. Reachable
+configurations may hold several robots on a vertex; a robot's view does not
+show them, so the patches hold one robot per vertex except where a property
+needs two robots that share a vertex.
+
+The arguments (``c`` is a robot's column; "left" is the negative ``c`` side):
+
+**P1e** (proof of Lemma 1), cutoff 10. Two robots at distance at most 1 end more
+than one hop apart only if one of them moves; where each ends depends on its
+view, its frame and whether it is activated. For adjacent vertices ``u``,
+``v`` the two views read the 8 cells of ``N(u) ∪ N(v)`` besides ``u`` and
+``v``; each is adjacent to ``u`` or ``v``, so ``u``, ``v`` and the occupied ones
+among them form a connected patch of at most 10 robots with the same two views,
+and activating the same of the two robots gives the same ends. Two robots on
+one vertex drift apart only if both move (differently: their frames differ);
+their patch is the vertex with both robots and its occupied neighbours (a
+multiplicity patch).
+
+**P1** (Lemma 1), cutoff 10: if P1e holds for every n, every pair of neighbours
+(robots on one vertex included) stays within one hop, so every edge of the
+visibility graph survives the round (as an edge or a shared vertex) and a
+connected configuration stays connected. P1 is proven when P1e is, violated
+when a P1e patch's round disconnects the patch, and inconclusive otherwise.
+
+**L2** (Lemma 2), cutoff 7. "No move goes up" reads one robot's move: the robot
+and its occupied neighbours reproduce its view. A robot on ``H_t`` of a
+non-gathered connected configuration has N, NE and NW empty (they are higher)
+and a neighbour; its patch (it and its lower neighbours) is non-gathered and
+has it alone on the top layer, so it moves the same way there.
+
+**P3, deadlocks** (Theorem 2), cutoff 4. A non-gathered connected configuration
+has a robot on ``H_t`` with a (lower) neighbour. If no such view makes a robot
+of any frame stay, that robot moves when activated, so the configuration is
+not a deadlock. When some view stays, its patch (the robot and its lower
+neighbours, every frame assignment) is a real counterexample if every robot
+in it stays; otherwise the argument is inconclusive.
+
+**P3, gathered stays gathered**, cutoff 1. On a gathered configuration every
+robot sees the empty view; a robot alone (n = 1) computes the same move.
+
+**L3** (Lemma 3), cutoff 5. A robot on ``e_l`` has NW and SW empty (nothing lies
+left of ``e_l``); in its patch (it and its neighbours) it is on the leftmost
+column, with the same view, so the same extremeness and the same move. ``e_r``
+is the mirror image.
+
+**L6** (Lemma 6), cutoff 4. The lowest robot on ``e_l`` also has S empty; in its
+patch it is the lowest robot of the leftmost column.
+
+**L5** (Lemma 5's first step), cutoff 5. The width grows only if ``e_l`` moves
+left or ``e_r`` moves right, that is, a robot on ``e_l`` moves NW or SW (or on
+``e_r`` NE or SE). Activated alone in its patch, that robot moves the patch's
+leftmost column one further out while its neighbours, all on its column or the
+next, keep the rightmost one (two robots on one vertex with nothing around: a
+multiplicity patch).
+
+**L4** (Lemma 4), cutoff 9. ``d(e_l) = h_top - (lowest h on e_l)`` grows while
+``e_l`` keeps its column only if the top rises or a robot lands below the
+column's lowest robot. The top rises only if a robot moves N (its N is empty)
+or moves up from ``H_t`` (N, NE, NW empty); activated alone in its patch it
+rises above the patch's top, while a neighbour keeps the lowest cell of the
+patch's leftmost or rightmost column. A robot lands below ``e_l``'s lowest only
+if (a) that lowest robot moves S (its S, NW, SW empty), (b) a robot one column
+right of it moves SW with the lowest robot as its NW (SW empty, NW occupied),
+or (c) a robot one column right moves SW or NW with both empty, the lowest
+robot of ``e_l`` being at least three heights above it. In (a) and (b) the
+robot's patch keeps a robot of the leftmost column that stays and a higher
+robot on top. In (c) the patch adds a robot three heights up on the left
+column and, when the robot's N is empty, a chain of at most 6 robots at
+distance 2 from it (so its view is unchanged) that joins that robot to the
+patch's first occupied cell among NE, SE and S: it and its neighbours (at most
+4) and the chain make 9. ``e_r`` is the mirror image.
+
+**Bounded** (no local argument): P2 (the polygon is the initial configuration's
+and a robot's escape depends on the whole run), the livelock half of P3 (a fair
+cycle of the whole state graph), P4 (epochs count rounds of the whole swarm) and
+P5 (where a schedule gathers depends on the whole run).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from itertools import product
+from typing import Callable, Iterable, NamedTuple
+
+from ..checking.scans import InternalError
+from ..models.fsync import FsyncModel
+from ..models.ssync import SsyncModel
+from ..properties.catalog import PROPERTIES
+from ..traces.document import build_trace, pick_robots, swarm_of_state
+from ..traces.replay import ReplayError, replay
+from ..world.configuration import Group, vertices
+from ..world.grid import DIRECTIONS, NE, NW, OFFSETS, SE, STAY, SW, N, S, is_connected
+from ..world.rules import RuleTable
+
+__all__ = ["Patch", "Verdict", "ARGUMENTS", "BOUNDED", "STATUSES", "prove", "every_n", "every_n_line"]
+
+STATUSES = ("proven", "violated", "inconclusive", "bounded")
+
+
+class Patch(NamedTuple):
+    """A small connected configuration and the round that shows a property in it.
+
+    ``groups`` are ``(c, h, frame, count)``; ``action`` is the SSYNC round, pairs
+    ``(group index, robots activated)`` (empty for a property of the state alone);
+    ``several`` says a vertex holds two robots (an initial configuration only
+    with ``--multiplicity``).
+    """
+
+    groups: tuple[Group, ...]
+    action: tuple[tuple[int, int], ...]
+    several: bool = False
+
+    @property
+    def robots(self) -> int:
+        return sum(g[3] for g in self.groups)
+
+
+@dataclass
+class Verdict:
+    """One property's answer: ``status`` (one of :data:`STATUSES`), the ``cutoff``,
+    how many ``patches`` were checked, the ``argument`` in one line, the ``reason``
+    for an inconclusive verdict, and for a violation its replayed ``trace`` (n = its robots)."""
+
+    prop: str
+    status: str
+    argument: str
+    cutoff: int | None = None
+    patches: int = 0
+    trace: dict | None = None
+    reason: str | None = None
+
+
+# ------------------------------------------------------------------ patches
+
+def _ring(cell) -> list[tuple[int, int]]:
+    c, h = cell
+    return [(c + dc, h + dh) for dc, dh in OFFSETS[:6]]
+
+
+def _cells(view: int, centre=(0, 0)) -> list[tuple[int, int]]:
+    """The occupied neighbours of ``centre`` in a global ``view``, in direction order."""
+    return [cell for d, cell in zip(DIRECTIONS, _ring(centre)) if view >> d & 1]
+
+
+def _empty(view: int, *directions) -> bool:
+    return not any(view >> d & 1 for d in directions)
+
+
+def _on_edge(view: int) -> bool:
+    """Nothing left (NW, SW) or nothing right (NE, SE): the view of a robot on ``e_l`` or ``e_r``."""
+    return _empty(view, NW, SW) or _empty(view, NE, SE)
+
+
+def _star_patches(frames, keep: Callable[[int], bool]) -> Iterable[Patch]:
+    """A robot (group 0, activated alone) with the occupied neighbours of every view that
+    ``keep`` admits, in every frame; the others take the first frame. Then two robots on a
+    vertex with nothing around, one of them activated (every frame pair)."""
+    rest = frames[0]
+    for view in range(64):
+        if keep(view):
+            others = tuple((c, h, rest, 1) for c, h in _cells(view))
+            for f in frames:
+                yield Patch(((0, 0, f, 1),) + others, ((0, 1),))
+    for f, g in product(frames, frames):
+        groups = ((0, 0, f, 2),) if f == g else ((0, 0, f, 1), (0, 0, g, 1))
+        yield Patch(groups, ((0, 1),), several=True)
+
+
+def _edge_patches(frames) -> Iterable[Patch]:
+    """P1e: adjacent robots ``u`` (group 0) and ``v`` (group 1) with every occupancy of the
+    8 cells around them, every frame of each, and every non-empty activation of the two;
+    then two robots of different frames on one vertex, both activated, with every view."""
+    rest = frames[0]
+    for d in (N, NE, SE):
+        v = OFFSETS[d]
+        around = sorted((set(_ring((0, 0))) | set(_ring(v))) - {(0, 0), v})
+        for mask in range(1 << len(around)):
+            others = tuple((c, h, rest, 1) for i, (c, h) in enumerate(around) if mask >> i & 1)
+            for fu, fv in product(frames, frames):
+                groups = ((0, 0, fu, 1), (v[0], v[1], fv, 1)) + others
+                for action in (((0, 1),), ((1, 1),), ((0, 1), (1, 1))):
+                    yield Patch(groups, action)
+    for view in range(64):
+        others = tuple((c, h, rest, 1) for c, h in _cells(view))
+        for fu, fv in product(frames, frames):
+            if fu < fv:
+                yield Patch(((0, 0, fu, 1), (0, 0, fv, 1)) + others, ((0, 1), (1, 1)), several=True)
+
+
+def _top_patches(frames) -> Iterable[Patch]:
+    """P3 deadlocks: a robot (group 0) on the top layer with every non-empty set of lower
+    neighbours, every robot in every frame."""
+    for view in range(1, 64):
+        if not _empty(view, N, NE, NW):
+            continue
+        cells = [(0, 0)] + _cells(view)
+        for assignment in product(frames, repeat=len(cells)):
+            yield Patch(tuple((c, h, f, 1) for (c, h), f in zip(cells, assignment)), ())
+
+
+def _alone_patches(frames) -> Iterable[Patch]:
+    """P3 gathered: one robot alone, in every frame."""
+    for f in frames:
+        yield Patch(((0, 0, f, 1),), ((0, 1),))
+
+
+# The chain of L4 (c): from the robot three heights up on the left column to the first
+# occupied one of N, NE, SE, S, every cell at distance 2 from the robot at (0, 0).
+CHAINS = ((N, ((-1, 3),)),
+           (NE, ((-1, 3), (0, 4), (1, 3))),
+           (SE, ((-1, 3), (0, 4), (1, 3), (2, 2), (2, 0))),
+           (S, ((-1, 3), (0, 4), (1, 3), (2, 2), (2, 0), (2, -2), (1, -3))))
+
+
+def _chain_patches(frames) -> Iterable[Patch]:
+    """L4 (c): a robot (group 0, activated alone) with NW and SW empty, its occupied
+    neighbours, a robot three heights up on the column left of it and the chain joining
+    that robot to the patch; and the mirror image of each."""
+    rest = frames[0]
+    for view in range(1, 64):
+        if not _empty(view, NW, SW):
+            continue
+        chain = next(cells for d, cells in CHAINS if view >> d & 1)
+        for side in (1, -1):
+            others = [(side * c, h, rest, 1) for c, h in _cells(view) + list(chain)]
+            for f in frames:
+                yield Patch(((0, 0, f, 1),) + tuple(others), ((0, 1),))
+
+
+# ------------------------------------------------------------------ judging a patch
+
+def _round(model, patch: Patch):
+    """The round a patch is judged by: its own action under SSYNC, everybody under FSYNC."""
+    return patch.action if model.scheduler == "ssync" else model.everybody(list(patch.groups))
+
+
+def _check(model, patch: Patch, prop: str, kinds=None):
+    """The model's own check of ``prop`` on the patch's first round (SSYNC: the patch's
+    action; FSYNC: everybody): ``(kind, description, action)`` or ``None``."""
+    groups = list(patch.groups)
+    ctx = model.context(groups)
+    for pid, kind, text, check in model.state_checks:
+        if pid == prop and (kinds is None or kind in kinds):
+            action = check(ctx, model)
+            if action is not None:
+                return kind, text, action
+    action = _round(model, patch)
+    for pid, kind, text, check in model.step_checks:
+        if pid == prop and (kinds is None or kind in kinds) and check(ctx, action, model.after(groups, ctx.moves, action)):
+            return kind, text, action
+    return None
+
+
+def _disconnects(model, patch: Patch):
+    """P1: the patch's round leaves the visibility graph disconnected."""
+    groups = list(patch.groups)
+    action = _round(model, patch)
+    after = model.after(groups, model.moves(groups), action)
+    if is_connected(vertices(after)):
+        return None
+    return "disconnection", "the visibility graph becomes disconnected", action
+
+
+class Argument(NamedTuple):
+    """A cutoff argument: the property it proves (``check`` with ``kinds`` says which of
+    the models' checks judge a patch), its patches, the local failure (``None``: the
+    SSYNC check itself) and the real check of a failing patch (``None``: the check
+    under the run's scheduler).
+
+    An argument is *exact* when its local failure is the SSYNC check itself: then,
+    under SSYNC, a property violated anywhere is violated from a patch, and its
+    first violating n is at most the cutoff. P1 and deadlock freedom are argued
+    through a sufficient local condition only: when it fails, a counterexample (if
+    there is one) may need more robots than any patch.
+    """
+
+    id: str
+    check: str
+    kinds: tuple[str, ...] | None
+    patches: Callable
+    text: str
+    fails: Callable | None = None
+    real: Callable | None = None
+    #: Why a local failure that no patch turns into a counterexample leaves the question open.
+    open: str | None = None
+
+    @property
+    def exact(self) -> bool:
+        return self.fails is None
+
+
+def _top_stays(ssync, patch: Patch) -> bool:
+    return ssync.moves(list(patch.groups))[0] == STAY
+
+
+def _loses_edge(ssync, patch: Patch) -> bool:
+    return _check(ssync, patch, "P1e") is not None
+
+
+ARGUMENTS = (
+    Argument("P1e", "P1e", None, _edge_patches,
+             "whether two neighbours drift apart depends on their two views: they and the 8 cells "
+             "around them (10 robots) reproduce both"),
+    Argument("P1", "P1", None, _edge_patches,
+             "if P1e holds for every n, every edge of the visibility graph stays within one hop, "
+             "so the swarm stays connected", fails=_loses_edge, real=_disconnects,
+             open="whether a lost edge disconnects the swarm depends on the rest of it"),
+    Argument("P3-deadlock", "P3", ("deadlock",), _top_patches,
+             "a non-gathered connected configuration has a robot on H_t with a lower neighbour "
+             "(4 robots); if no such view stays, that robot moves", fails=_top_stays,
+             open="a deadlock needs every other robot of the swarm to stay as well"),
+    Argument("P3-gathered", "P3", ("gathered-moves",), _alone_patches,
+             "on a gathered configuration every robot sees the empty view, as a robot alone does"),
+    Argument("L2", "L2", None, lambda frames: _star_patches(frames, lambda view: True),
+             "a move depends on the mover's view (the robot and its neighbours: 7 robots); a robot "
+             "on H_t has only lower neighbours, so its patch keeps it alone on top"),
+    Argument("L3", "L3", None, lambda frames: _star_patches(frames, _on_edge),
+             "a robot on e_l (e_r) has NW, SW (NE, SE) empty: with its neighbours (5 robots) it "
+             "stays on the patch's extreme column with the same view"),
+    Argument("L4", "L4", None,
+             lambda frames: (*_star_patches(frames, lambda v: _empty(v, N) or _empty(v, SW) or _empty(v, SE)),
+                             *_chain_patches(frames)),
+             "an edge deepens only if the top rises or a robot lands below the edge's lowest: "
+             "one robot's move, shown by it, its neighbours and at most one chain (9 robots)"),
+    Argument("L5", "L5", None, lambda frames: _star_patches(frames, _on_edge),
+             "the width grows only if a robot on e_l or e_r moves outward; alone in its patch "
+             "(5 robots) it widens the patch"),
+    Argument("L6", "L6", None, lambda frames: _star_patches(frames, lambda v: _empty(v, S) and _on_edge(v)),
+             "the lowest robot on e_l (e_r) has S, NW, SW (S, NE, SE) empty: with its neighbours "
+             "(4 robots) it is the lowest on the patch's extreme column"),
+)
+
+BOUNDED = {
+    "P2": "the polygon is the initial configuration's: whether a robot leaves it depends on the whole run",
+    "P3": "the livelock half depends on the whole configuration (a fair cycle of the global state graph)",
+    "P4": "epochs count rounds of the whole swarm",
+    "P5": "where a schedule gathers depends on the whole run",
+}
+_ORDER = ("P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P4", "P5", "L2", "L3", "L4", "L5", "L6")
+
+
+def _trace(model, patch: Patch, prop: str, kind: str, text: str, action) -> dict:
+    """The patch's one-round trace (no round for a state property), replayed."""
+    start = swarm_of_state(patch.groups)
+    rounds = []
+    if action:
+        taken: set[int] = set()
+        for g, a in action:
+            c, h, f, _ = patch.groups[g]
+            taken.update(pick_robots(start, (c, h), f, a, taken))
+        rounds.append(sorted(taken))
+    doc = build_trace(prop=next(p for p in PROPERTIES if p.id == prop), kind=kind, description=text,
+                      table=model.table, scheduler=model.scheduler, agreement=model.agreement,
+                      start=start, rounds=rounds)
+    try:
+        replay(doc)
+    except ReplayError as exc:
+        raise InternalError(f"a {prop} patch counterexample did not replay: {exc}") from None
+    return doc
+
+
+def _judge(argument: Argument, ssync, model, multiplicity: bool) -> Verdict:
+    patches = list(argument.patches(ssync.frames))
+    cutoff = max(p.robots for p in patches)
+    verdict = Verdict(argument.id, "proven", argument.text, cutoff, len(patches))
+    fails = argument.fails or (lambda m, p: _check(m, p, argument.check, argument.kinds) is not None)
+    failing = [p for p in patches if fails(ssync, p)]
+    if not failing:
+        return verdict
+    real = argument.real or (lambda m, p: _check(m, p, argument.check, argument.kinds))
+    startable = [p for p in failing if multiplicity or not p.several]
+    shown = next(((p, hit) for p in sorted(startable, key=lambda p: p.robots) if (hit := real(model, p))), None)
+    if shown:
+        patch, (kind, text, action) = shown
+        verdict.status = "violated"
+        verdict.trace = _trace(model, patch, argument.check, kind, text, action)
+        return verdict
+    verdict.status = "inconclusive"
+    if not startable:
+        verdict.reason = (f"{len(failing)} patches fail, each with two robots on a vertex: an initial "
+                          "configuration only with --multiplicity")
+    else:
+        verdict.reason = (f"{len(failing)} patches fail locally, but no patch shows a counterexample "
+                          f"under {model.scheduler}: "
+                          + (argument.open or "every robot of a patch moves in the same round"))
+    return verdict
+
+
+def prove(table: RuleTable, *, scheduler: str = "ssync", agreement: str = "one-axis",
+          multiplicity: bool = False) -> dict[str, Verdict]:
+    """Every property's verdict for every n, in the order of docs/spec.md §7.
+
+    Parameters
+    ----------
+    table : RuleTable
+    scheduler : {"ssync", "fsync"}
+        ASYNC has no local argument (a robot acts on a stale view); it is refused
+        with ``ValueError``.
+    agreement : {"one-axis", "two-axis", "direction-only"}
+    multiplicity : bool
+        Whether patches with two robots on a vertex count as initial configurations.
+    """
+    if scheduler not in ("ssync", "fsync"):
+        raise ValueError(f"no cutoff arguments under {scheduler}: a robot may act on a stale view")
+    ssync = SsyncModel(table, agreement, symmetry=False)
+    model = ssync if scheduler == "ssync" else FsyncModel(table, agreement, symmetry=False)
+    verdicts = {a.id: _judge(a, ssync, model, multiplicity) for a in ARGUMENTS}
+    for pid, text in BOUNDED.items():
+        verdicts[pid] = Verdict(pid, "bounded", text)
+    halves = [verdicts[h] for h in ("P3-deadlock", "P3-gathered") if verdicts[h].status == "violated"]
+    if halves:
+        half = halves[0]
+        verdicts["P3"].status, verdicts["P3"].trace = "violated", half.trace
+        verdicts["P3"].cutoff, verdicts["P3"].patches = half.cutoff, half.patches
+        verdicts["P3"].reason = f"its {half.prop[3:]} half has a local counterexample"
+    return {pid: verdicts[pid] for pid in _ORDER}
+
+
+@lru_cache(maxsize=64)
+def statuses_of(moves: tuple, scheduler: str, agreement: str, multiplicity: bool) -> tuple:
+    """The statuses :func:`prove` gives, kept in :mod:`verifier.cache` under the table's
+    digest, the setting and the digest of the package's source (so an entry is never read
+    by other code than the one that computed it): computed, they add 0.2 s to every check,
+    however small."""
+    from ..cache import key, load, source_digest, store
+    from ..traces.provenance import table_digest
+    table = RuleTable("table", moves)
+    digest = key("every-n", {"table_sha256": table_digest(table), "scheduler": scheduler,
+                             "agreement": agreement, "multiplicity": multiplicity, "code": source_digest()})
+    cached = load("every-n", digest)
+    if _is_statuses(cached):
+        return tuple(map(tuple, cached))
+    found = prove(table, scheduler=scheduler, agreement=agreement, multiplicity=multiplicity)
+    statuses = tuple((pid, v.status) for pid, v in found.items())
+    store("every-n", digest, [list(pair) for pair in statuses])
+    return statuses
+
+
+def _is_statuses(value) -> bool:
+    """Whether a cache entry's value is a list of statuses, one per property in :func:`prove`'s order."""
+    return (isinstance(value, list) and [p[0] if isinstance(p, list) and len(p) == 2 else None for p in value]
+            == list(_ORDER) and all(p[1] in STATUSES for p in value))
+
+
+def every_n(table: RuleTable, scheduler: str, agreement: str, multiplicity: bool) -> dict[str, str]:
+    """Property id -> status for every n (cached by the table's moves): what ``verify``'s
+    report shows in its "every n" column. Under ASYNC every property is ``bounded``."""
+    if scheduler not in ("ssync", "fsync"):
+        return {pid: "bounded" for pid in _ORDER}
+    return dict(statuses_of(tuple(table.moves), scheduler, agreement, multiplicity))
+
+
+def every_n_line(statuses: dict[str, str]) -> str:
+    """One sentence: which properties hold for every n, and which only as far as searched."""
+    parts = [f"{status} {', '.join(pid for pid, s in statuses.items() if s == status)}"
+             for status in STATUSES if status in statuses.values()]
+    return "Every n (verify prove): " + "; ".join(parts) + "."

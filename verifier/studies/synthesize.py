@@ -1,0 +1,303 @@
+"""Every table of a family for which the chosen properties hold for every swarm of
+n <= K: counterexample-guided search with a SAT solver, and brute force to check it.
+
+Variables: ``x[c, k]`` is "choice ``c`` of the family (a free view, with its
+mirror image when tied) takes option ``k``", exactly one ``k`` per choice. The
+solver proposes a table; the ordinary checker (:func:`verifier.checking.run.run`, with
+``stop_at_first``) either finds that every chosen property holds up to K (the
+table works: a clause blocks exactly that table, so the next one is new) or
+returns counterexamples at the fewest robots that break something. Each
+counterexample becomes the clause "some view it reads takes another move":
+
+    OR over the free views v the trace reads of  NOT x[choice(v), option of v].
+
+**Why this is sound.** A counterexample is a trace, and :func:`verifier.traces.replay.replay`
+re-executes it with nothing but the table's entries: every move it applies or
+checks (each activated robot's move in every step, every robot's move in a
+claimed deadlock, the moves in a claimed fair cycle, ASYNC Looks) is a lookup
+of one view, and the violation it confirms is decided from the positions those
+moves produce. The replay is run with a table that records each view looked up
+(:func:`views_read`); any table giving those views the same moves makes the same
+replay succeed, step for step, so it has the same violation at the same n <= K
+and does not work. The clause removes exactly the tables that agree on the views
+read, and views outside the family's free ones cannot differ, so they are left
+out; an empty clause means every table of the family fails. A working table's
+clause removes the tables with its moves on every view of a robot in a state its
+search reaches (:func:`reachable_views`): they explore the same graphs, so they
+work too, and each is one *class* of the result. So when the solver has no
+candidate left, the classes found hold all the working tables. A lasso closes up to translation (not
+mirror), so repeating its cycle reads the same views.
+
+:func:`brute_force` checks every table of a (small) family with the same checker;
+``tests/test_synthesize.py`` asserts both give the same set.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..checking.batches import MODELS
+from ..checking.compiled_batch import initial_keys
+from ..checking.run import run
+from ..engine.model import tables_of
+from ..engine.search import search
+from ..engine.views import seen_views
+from ..errors import SearchIncomplete
+from ..explore import explore
+from ..traces.replay import replay
+from ..world.configuration import FRAME_NAMES, vertices
+from ..world.families import Family
+from ..world.grid import AGREEMENT_FRAMES, STAY, frame_move, frame_view, view_at, view_key
+from ..world.rules import table_document
+
+__all__ = ["Synthesis", "Working", "synthesize", "brute_force", "views_read", "reachable_views",
+           "CheckSettings", "representative", "synthesis_document"]
+
+
+@dataclass(frozen=True)
+class CheckSettings:
+    """What "works" means: the properties hold for every swarm of n <= ``max_robots``."""
+
+    max_robots: int
+    properties: tuple[str, ...] = ("P1", "P2", "P3")
+    scheduler: str = "ssync"
+    agreement: str = "one-axis"
+    multiplicity: bool = False
+    engine: str = "compiled"
+    jobs: int = 1
+
+    def check(self, table):
+        return run(table, max_robots=self.max_robots, scheduler=self.scheduler, agreement=self.agreement,
+                   multiplicity=self.multiplicity, properties=self.properties, engine=self.engine,
+                   jobs=self.jobs, stop_at_first=True)
+
+
+@dataclass(frozen=True)
+class Working:
+    """A working table and the choices its check read: every table of the family taking
+    the same options on ``relevant`` works too (:func:`reachable_views`)."""
+
+    picks: list
+    table: object
+    relevant: tuple[int, ...]
+
+    def count(self, family: Family) -> int:
+        """How many tables of the family this one stands for."""
+        out = 1
+        for c, choice in enumerate(family.choices):
+            if c not in self.relevant:
+                out *= len(choice.options)
+        return out
+
+
+@dataclass
+class Synthesis:
+    family: Family
+    settings: CheckSettings
+    status: str = "complete"          # or "limit"
+    checked: int = 0
+    clauses: int = 0
+    working: list = field(default_factory=list)   # Working, in the order found, pairwise disjoint
+    seconds: float = 0.0
+
+
+class _Recorder:
+    """A table that records every view looked up (``moves[view]``)."""
+
+    def __init__(self, table):
+        self.name, self._moves, self.read = table.name, table.moves, set()
+        self.moves = self
+
+    def __getitem__(self, view):
+        self.read.add(view)
+        return self._moves[view]
+
+    def __len__(self):
+        return len(self._moves)
+
+
+def views_read(trace: dict, table) -> set[int]:
+    """The views whose moves the replay of ``trace`` under ``table`` looks up."""
+    recorder = _Recorder(table)
+    replay(trace, table=recorder)
+    return recorder.read
+
+
+def reachable_views(table, settings: CheckSettings) -> set[int]:
+    """The local views a robot has in some connected state reachable from a swarm of
+    n <= K under ``table``, closed under the frames the explorer reduced away (the
+    mirror image when it reduced by mirror, every frame of the agreement when frames
+    were irrelevant).
+
+    Any table with the same moves on these views has the same reachable graphs, so
+    the same verdict: a working table stands for every such table. The explorers
+    look the table up only at the views of robots in connected (expanded) states,
+    under ASYNC at a Look, so every group's view there is a superset of what they read.
+    """
+    model = MODELS[settings.scheduler](table, settings.agreement, True)
+    if settings.scheduler == "async" or settings.engine != "compiled":
+        seen = _explored_views(model, settings)
+    else:
+        seen = _compiled_views(model, settings)
+    views = {frame_view(FRAME_NAMES[f], int(v)) for f, v in zip(*np.nonzero(seen))}
+    frames = set(AGREEMENT_FRAMES[settings.agreement]) if not model.frames_explicit else set()
+    if model.mirror:
+        frames.add("mirror")
+    return {frame_view(f, v) for v in views for f in frames | {"identity"}}
+
+
+def _compiled_views(model, settings: CheckSettings) -> np.ndarray:
+    tables = tables_of(model)
+    seen = np.zeros((len(FRAME_NAMES), 64), dtype=np.uint8)
+    for n in range(1, settings.max_robots + 1):
+        lay = tables.layout(n)
+        graph = search(lay, initial_keys(model, tables, lay, n, settings.multiplicity), mode=tables.mode,
+                       mirror=tables.mirror, gmove=tables.gmove, l3bad=tables.l3bad, l6=tables.l6,
+                       jobs=settings.jobs)
+        seen |= seen_views(graph, len(FRAME_NAMES))
+    return seen
+
+
+def _explored_views(model, settings: CheckSettings) -> np.ndarray:
+    """``seen[f, v]`` over the python explorer's graphs (ASYNC folds a recorded move
+    into the low three bits of a group's frame)."""
+    shift = 3 if model.scheduler == "async" else 0
+    seen = np.zeros((len(FRAME_NAMES), 64), dtype=np.uint8)
+    for n in range(1, settings.max_robots + 1):
+        graph = explore(model, model.initial_states(n, settings.multiplicity))
+        for state, expanded in zip(graph.states, graph.expanded):
+            if expanded:
+                occupied = vertices(state)
+                for c, h, f, _ in state:
+                    seen[f >> shift, view_at((c, h), occupied)] = 1
+    return seen
+
+
+def _option(family: Family, free: dict, view: int, move: int) -> tuple[int, int]:
+    """(choice, option index) of a free view making ``move``; ``free`` is
+    :meth:`Family.choice_of`."""
+    c, mirrored = free[view]
+    choice = family.choices[c]
+    own = frame_move("mirror", move) if mirrored else move
+    return c, choice.options.index(own)
+
+
+def _incomplete(result) -> str | None:
+    return result.incomplete if result.status == "incomplete" else None
+
+
+def synthesize(family: Family, settings: CheckSettings, *, limit: int | None = None, progress=None) -> Synthesis:
+    """All working tables of ``family`` (module docstring); at most ``limit`` candidates checked."""
+    from pysat.solvers import Solver
+
+    started = time.perf_counter()
+    out = Synthesis(family, settings)
+    first = list(itertools.accumulate((len(c.options) for c in family.choices), initial=1))
+    var = lambda c, k: first[c] + k
+    free = family.choice_of()
+    with Solver(name="cadical153") as solver:
+        for c, choice in enumerate(family.choices):
+            solver.add_clause([var(c, k) for k in range(len(choice.options))])
+            for a, b in itertools.combinations(range(len(choice.options)), 2):
+                solver.add_clause([-var(c, a), -var(c, b)])
+        while solver.solve():
+            if limit is not None and out.checked >= limit:
+                out.status = "limit"
+                break
+            model = set(solver.get_model())
+            picks = [next(k for k in range(len(ch.options)) if var(c, k) in model)
+                     for c, ch in enumerate(family.choices)]
+            table = family.table(picks)
+            result = settings.check(table)
+            out.checked += 1
+            if _incomplete(result):
+                raise SearchIncomplete(f"the check of {table.name}: {result.incomplete}")
+            if not result.violations:
+                # Block every table with the same moves on the views the check read.
+                relevant = sorted({free[w][0] for w in reachable_views(table, settings) & free.keys()})
+                out.working.append(Working(picks, table, tuple(relevant)))
+                if not relevant:  # every table of the family works
+                    break
+                solver.add_clause([-var(c, picks[c]) for c in relevant])
+            else:
+                for v in result.violations.values():
+                    views = views_read(v.trace, table) & free.keys()
+                    clause = sorted({-var(*_option(family, free, w, table.moves[w])) for w in views})
+                    out.clauses += 1
+                    if not clause:  # every table of the family reads these views alike
+                        out.seconds = time.perf_counter() - started
+                        return out
+                    solver.add_clause(clause)
+            if progress is not None:
+                progress(out)
+    out.seconds = time.perf_counter() - started
+    return out
+
+
+def brute_force(family: Family, settings: CheckSettings) -> list[tuple[list[int], object]]:
+    """Every table of ``family`` checked on its own: the working ones, in option order."""
+    working = []
+    for picks in itertools.product(*(range(len(c.options)) for c in family.choices)):
+        table = family.table(list(picks))
+        result = settings.check(table)
+        if _incomplete(result):
+            raise SearchIncomplete(f"the check of {table.name}: {result.incomplete}")
+        if not result.violations:
+            working.append((list(picks), table))
+    return working
+
+
+def representative(family: Family, working: Working, name: str):
+    """The table written for a working class: its moves on the views its check read,
+    ``stay`` (where allowed, else the option found) on every other choice."""
+    picks = [p if c in working.relevant or STAY not in family.choices[c].options
+             else family.choices[c].options.index(STAY) for c, p in enumerate(working.picks)]
+    return family.table(picks, name)
+
+
+def _base_class(family: Family, synthesis: Synthesis) -> str | None:
+    """The name of the working class holding the family's base table (the paper's, for
+    the built-ins), or None: it fails, or it is not a table of the family."""
+    try:
+        picks = [c.options.index(family.base.moves[c.view]) for c in family.choices]
+    except ValueError:
+        return None
+    if family.table(picks).moves != family.base.moves:
+        return None  # a tied image whose base move is not the mirrored one
+    for i, w in enumerate(synthesis.working, 1):
+        if all(picks[c] == w.picks[c] for c in w.relevant):
+            return f"{family.name}-{i}"
+    return None
+
+
+def synthesis_document(synthesis: Synthesis) -> dict:
+    """The ``--json`` document: the family, the search and every working class (its
+    representative table, the views that move among those read, the choices that do not
+    matter up to K, how many tables it stands for, and its worst-case epochs per n)."""
+    family, settings = synthesis.family, synthesis.settings
+    working = []
+    for i, w in enumerate(synthesis.working, 1):
+        table = representative(family, w, f"{family.name}-{i}")
+        read = [v for c in w.relevant for v in family.choices[c].members]
+        worst = None
+        if "P3" in settings.properties:
+            result = run(table, max_robots=settings.max_robots, scheduler=settings.scheduler,
+                         agreement=settings.agreement, multiplicity=settings.multiplicity,
+                         properties=("P4",), engine=settings.engine, jobs=settings.jobs)
+            worst = [r["worst_epochs"] for r in result.per_n]
+        working.append({"name": table.name, "rules": table_document(table)["rules"],
+                        "moving_views": sum(table.moves[v] != STAY for v in read),
+                        "dont_care_views": sorted(view_key(family.choices[c].view)
+                                                  for c in range(len(family.choices)) if c not in w.relevant),
+                        "tables": w.count(family), "worst_epochs": worst})
+    return {"family": family.name, "family_size": family.size, "max_robots": settings.max_robots,
+            "base": family.base.name, "base_class": _base_class(family, synthesis),
+            "properties": list(settings.properties), "scheduler": settings.scheduler,
+            "agreement": settings.agreement, "multiplicity": settings.multiplicity,
+            "status": synthesis.status, "checked": synthesis.checked, "clauses": synthesis.clauses,
+            "working_tables": sum(w.count(family) for w in synthesis.working), "working": working,
+            "seconds": round(synthesis.seconds, 3)}

@@ -1,0 +1,346 @@
+"""Replaying a trace (docs/spec.md §8), deliberately independent of the explorers: a plain list of
+robot positions, the rule table looked up view by view, and each property re-checked
+from its definition. A trace that does not replay is an internal error, never a result.
+SSYNC and FSYNC traces are rounds of activated robots; ASYNC traces are Look and Move
+events (:class:`verifier.traces.document.AsyncSwarm`).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+
+from .. import schemas
+from ..world.configuration import FRAME_INDEX, FRAME_NAMES
+from ..world.grid import AGREEMENT_FRAMES, MOVE_NAMES, OFFSETS, STAY, S, frame_move
+from ..world.rules import is_extreme, table_of
+from .document import AsyncSwarm, ReplayError, Swarm, epoch_numbers, event_epochs
+
+__all__ = ["replay", "ReplayError", "round_violation", "event_violation", "replay_pair"]
+
+
+def _dist(a, b):
+    dc, dh = abs(a[0] - b[0]), abs(a[1] - b[1])
+    return dc + max(0, (dh - dc) // 2)
+
+
+def _connected(points) -> bool:
+    points = set(points)
+    todo = [next(iter(points))]
+    seen = set(todo)
+    while todo:
+        p = todo.pop()
+        for q in points:
+            if q not in seen and _dist(p, q) == 1:
+                seen.add(q)
+                todo.append(q)
+    return seen == points
+
+
+def _outside_polygon(first, positions) -> bool:
+    """Whether a robot is outside the bounding polygon (docs/spec.md §7 P2) of ``first``."""
+    cs = [c for c, _ in first]
+    hs = [h for _, h in first]
+    c0, c1, h0, h1 = min(cs), max(cs), min(hs), max(hs)
+    inside = lambda c, h: c0 <= c <= c1 and h <= h1 and h >= h0 - (c - c0) and h >= h0 - (c1 - c)
+    return any(not inside(c, h) for c, h in positions)
+
+
+def _normal_multiset(swarm: Swarm):
+    h0, c0 = min((h, c) for c, h in swarm.positions)
+    return Counter(((c - c0, h - h0), f) for (c, h), f in zip(swarm.positions, swarm.frames))
+
+
+def _edge_facts(positions):
+    cs = [c for c, _ in positions]
+    top = max(h for _, h in positions)
+    lowest = {}
+    for c, h in positions:
+        lowest[c] = min(h, lowest.get(c, h))
+    return min(cs), max(cs), top, lowest
+
+
+def round_violation(doc, table, history, activations, moves_taken):
+    """Whether the last round of an SSYNC or FSYNC trace (or its final configuration) shows
+    its claimed violation: one branch per property of :data:`verifier.properties.catalog.PROPERTIES`."""
+    prop, kind = doc["property"], doc["kind"]
+    final = history[-1]
+    if prop == "P1":
+        return not _connected(final.positions)
+    if prop == "P2":
+        return _outside_polygon(history[0].positions, final.positions)
+    if prop == "P3" and kind == "deadlock":
+        return (len(set(final.positions)) > 1
+                and all(final.move(table, r) == STAY for r in range(len(final.positions))))
+    if prop == "P3" and kind == "livelock":
+        return _fair_lasso(doc, history, activations, moves_taken)
+    if prop == "P4":
+        return _attains_epochs(doc, [len(set(h.positions)) == 1 for h in history],
+                               epoch_numbers(activations, len(final.positions)))
+    if not activations:
+        return False
+    before, after, moved = history[-2], history[-1], moves_taken[-1]
+    woken = activations[-1]
+    if prop == "P3":  # a gathered configuration that moves
+        return len(set(before.positions)) == 1 and any(m != STAY for m in moved.values())
+    if prop == "P1e":
+        return any(_dist(before.positions[r], before.positions[q]) <= 1
+                   and _dist(after.positions[r], after.positions[q]) > 1
+                   for r, m in moved.items() if m != STAY for q in range(len(before.positions)))
+    l0, r0, top0, low0 = _edge_facts(before.positions)
+    l1, r1, top1, low1 = _edge_facts(after.positions)
+    if prop == "L2":
+        up = any(OFFSETS[m][1] > 0 for m in moved.values())
+        stuck = len(set(before.positions)) > 1 and any(
+            before.positions[r][1] == top0 and OFFSETS[moved[r]][1] >= 0 for r in woken)
+        return up or stuck
+    if prop == "L3":
+        return any(before.positions[r][0] in (l0, r0) and not is_extreme(before.local_view(r))
+                   and moved[r] != STAY for r in woken)
+    if prop == "L4":
+        return any(e0 == e1 and top1 - low1[e1] > top0 - low0[e0] for e0, e1 in ((l0, l1), (r0, r1)))
+    if prop == "L5":
+        return r1 - l1 > r0 - l0
+    if prop == "L6":
+        return any(before.positions[r][0] in (l0, r0) and before.positions[r][1] == low0[before.positions[r][0]]
+                   and before.local_move(table, r) == S for r in woken)
+    return False
+
+
+def _attains_epochs(doc, gathered: list[bool], numbers: list[int]) -> bool:
+    """A worst-case witness (docs/spec.md §6): the robots gather for the first time after the
+    last step, in the claimed epoch, every step marked with its epoch; as a P4 violation (kind
+    ``bound``) that epoch exceeds 5/2 (n+1) (Theorems 3-4). ``gathered`` says, before the
+    first step and after each, whether the robots are gathered; ``numbers`` is each step's
+    epoch, counted from the replayed rounds (:func:`epoch_numbers`) or ASYNC events
+    (:func:`event_epochs`)."""
+    n = doc["n"]
+    claimed = doc.get("epochs")
+    if not isinstance(claimed, int):
+        return False
+    if not numbers:
+        return claimed == 0 and gathered[0]
+    if any(gathered[:-1]) or not gathered[-1]:
+        return False
+    if any(step.get("epoch") != e for step, e in zip(doc["steps"], numbers)):
+        return False
+    return numbers[-1] == claimed and (doc["kind"] != "bound" or claimed > 2.5 * (n + 1))
+
+
+def _fair_lasso(doc, history, activations, moves_taken):
+    k = doc.get("loop_back_to")
+    if not isinstance(k, int) or not 0 <= k < len(activations):
+        return False
+    cycle = range(k, len(activations))
+    if _normal_multiset(history[k]) != _normal_multiset(history[-1]):
+        return False
+    if any(len(set(history[i].positions)) == 1 for i in range(k, len(history))):
+        return False
+    woken = set().union(*(activations[i] for i in cycle))
+    moved = any(m != STAY for i in cycle for m in moves_taken[i].values())
+    return moved and woken == set(range(len(history[0].positions)))
+
+
+def replay(doc: dict, table=None, *, check_schema: bool = False) -> str:
+    """Re-execute a trace; return a one-line confirmation or raise :class:`ReplayError`.
+
+    Parameters
+    ----------
+    doc : dict
+        A trace document (docs/schemas/trace.schema.json).
+    table : optional
+        The moves to follow, anything with ``moves[view]`` (:mod:`verifier.studies.synthesize`
+        records which views a trace reads); by default the trace's own algorithm.
+    check_schema : bool
+        Check ``doc`` against the trace schema first: for a document from outside this
+        process (:meth:`verifier.Trace.replay`, :func:`verifier.traces.document.load_trace` does it
+        for files). The tool's own traces skip it: it costs more than the replay itself.
+
+    Raises
+    ------
+    ReplayError
+        A step is not legal, or the trace does not show its claim (one line).
+    TraceError
+        With ``check_schema``, ``doc`` is not a trace.
+    """
+    if check_schema:
+        schemas.validate(doc, "trace", "trace")
+    if table is None:
+        table = table_of(doc["algorithm"], "trace algorithm", check_schema=False)
+    robots = doc["initial"]
+    positions = [tuple(r["vertex"]) for r in robots]
+    frames = [FRAME_INDEX[r["frame"]] for r in robots]
+    if [r["robot"] for r in robots] != list(range(len(robots))):
+        raise ReplayError("robots must be named 0..n-1 in order")
+    if doc["n"] != len(robots):
+        raise ReplayError(f"n = {doc['n']}, but the trace starts with {len(robots)} robots")
+    if any((c + h) % 2 for c, h in positions):
+        raise ReplayError("a robot starts off the grid (a vertex (c, h) has c + h even)")
+    allowed = AGREEMENT_FRAMES[doc["agreement"]]
+    if any(FRAME_NAMES[f] not in allowed for f in frames):
+        raise ReplayError("a robot has a frame its agreement level does not allow")
+    if doc["property"] == "P5":
+        return replay_pair(doc, table, positions, frames)
+    if doc["scheduler"] == "async":
+        return _replay_async(doc, table, AsyncSwarm(positions, frames))
+    history, activations, moves_taken = _rounds(doc, table, Swarm(positions, frames), doc["steps"])
+    return _confirmed(doc, round_violation(doc, table, history, activations, moves_taken), "steps")
+
+
+def _confirmed(doc, shown: bool, unit: str) -> str:
+    """The line that says a replayed trace shows its claim, or the error that it does not."""
+    if not shown:
+        raise ReplayError(f"the trace does not show a violation of {doc['property']} ({doc['kind']})")
+    done = f"replayed: {len(doc['steps'])} {unit}, n = {doc['n']}; "
+    if _is_witness(doc):
+        return done + f"the schedule gathers in epoch {doc['epochs']} as claimed"
+    return done + f"{doc['property']} ({doc['kind']}) is violated as claimed"
+
+
+def _is_witness(doc) -> bool:
+    """A worst-case witness (its claim is the epoch it gathers in), not a violation."""
+    return doc["property"] == "P4" and doc["kind"] == "worst-case"
+
+
+def _starts_step(k: int, step: dict, swarm: Swarm) -> None:
+    """Step ``k`` is numbered ``k`` and starts from a connected configuration."""
+    if step["step"] != k:
+        raise ReplayError(f"step {k} is numbered {step['step']}")
+    if not _connected(swarm.positions):
+        raise ReplayError(f"step {k} starts from a disconnected configuration")
+
+
+def _rounds(doc, table, swarm: Swarm, steps):
+    """Re-execute SSYNC or FSYNC rounds: the robots after each, who was activated, their moves."""
+    if not _connected(swarm.positions):
+        raise ReplayError("the initial configuration is not connected")
+    n = len(swarm.positions)
+    history, activations, moves_taken = [swarm.copy()], [], []
+    for k, step in enumerate(steps, 1):
+        _starts_step(k, step, swarm)
+        woken = [r for entry in step["activated"] for r in entry["robots"]]
+        if not woken or len(set(woken)) != len(woken) or not set(woken) <= set(range(n)):
+            raise ReplayError(f"step {k}: the activated robots must be distinct, known and not none")
+        if doc["scheduler"] == "fsync" and len(woken) != n:
+            raise ReplayError(f"step {k}: under fsync every robot is activated every round")
+        for entry in step["activated"]:
+            for r in entry["robots"]:
+                if (list(swarm.positions[r]) != entry["vertex"] or FRAME_NAMES[swarm.frames[r]] != entry["frame"]
+                        or MOVE_NAMES[swarm.move(table, r)] != entry["move"]):
+                    raise ReplayError(f"step {k}: robot {r} is not at {entry['vertex']} with frame "
+                                      f"{entry['frame']} computing {entry['move']}")
+            if entry["count"] != len(entry["robots"]):
+                raise ReplayError(f"step {k}: count does not match the robots named")
+        moves_taken.append(swarm.step(table, woken))
+        activations.append(set(woken))
+        if swarm.groups() != step["configuration"]:
+            raise ReplayError(f"step {k}: the configuration after the step differs from the trace")
+        history.append(swarm.copy())
+    return history, activations, moves_taken
+
+
+def replay_pair(doc, table, positions, frames) -> str:
+    """P5: both schedules are legal from the same start and end gathered, on different vertices."""
+    ends = []
+    for steps in (doc["steps"], (doc.get("other") or {}).get("steps")):
+        if not isinstance(steps, list):
+            raise ReplayError("a P5 trace holds two schedules, 'steps' and 'other'")
+        if doc["scheduler"] == "async":
+            final = _events(table, AsyncSwarm(positions, frames), steps)[0][-1]
+            gathered = final.gathered()
+        else:
+            final = _rounds(doc, table, Swarm(positions, frames), steps)[0][-1]
+            gathered = len(set(final.positions)) == 1
+        if not gathered:
+            raise ReplayError("a schedule of the pair does not end gathered")
+        ends.append(list(final.positions[0]))
+    if ends[0] == ends[1]:
+        raise ReplayError("both schedules gather on the same vertex")
+    if doc.get("gathering_points") != ends:
+        raise ReplayError(f"the schedules gather on {ends}, not on the claimed {doc.get('gathering_points')}")
+    return (f"replayed: two schedules of {len(doc['steps'])} and {len(doc['other']['steps'])} steps, "
+            f"n = {len(positions)}, gathering on {tuple(ends[0])} and {tuple(ends[1])}; "
+            f"P5 ({doc['kind']}) is violated as claimed")
+
+
+def _replay_async(doc, table, swarm: AsyncSwarm) -> str:
+    history, events = _events(table, swarm, doc["steps"])
+    return _confirmed(doc, event_violation(doc, table, history, events), "events")
+
+
+def _events(table, swarm: AsyncSwarm, steps):
+    """Re-execute ASYNC events: the robots after each, and each (event, robot, move)."""
+    if not _connected(swarm.positions):
+        raise ReplayError("the initial configuration is not connected")
+    history, events = [swarm.copy()], []
+    for k, step in enumerate(steps, 1):
+        _starts_step(k, step, swarm)
+        r, kind = step["robot"], step["event"]
+        if r >= len(swarm.positions):
+            raise ReplayError(f"step {k}: robot {r} is not one of the {len(swarm.positions)} robots")
+        if list(swarm.positions[r]) != step["vertex"] or FRAME_NAMES[swarm.frames[r]] != step["frame"]:
+            raise ReplayError(f"step {k}: robot {r} is not at {step['vertex']} with frame {step['frame']}")
+        move = swarm.event(table, kind, r)
+        if MOVE_NAMES[move] != step["move"]:
+            raise ReplayError(f"step {k}: robot {r} {kind}s {MOVE_NAMES[move]}, not {step['move']}")
+        if swarm.groups() != step["configuration"]:
+            raise ReplayError(f"step {k}: the configuration after the step differs from the trace")
+        history.append(swarm.copy())
+        events.append((kind, r, move))
+    return history, events
+
+
+def event_violation(doc, table, history, events) -> bool:
+    """As :func:`round_violation`, for a sequence of ASYNC events."""
+    prop, kind = doc["property"], doc["kind"]
+    final = history[-1]
+    n = len(final.positions)
+    if prop == "P1":
+        return not _connected(final.positions)
+    if prop == "P2":
+        return _outside_polygon(history[0].positions, final.positions)
+    if prop == "P4":
+        return _attains_epochs(doc, [h.gathered() for h in history], event_epochs(events, n))
+    if prop == "P3" and kind == "deadlock":
+        return (not final.gathered() and all(p is None for p in final.pending)
+                and all(final.move(table, r) == STAY for r in range(n)))
+    if prop == "P3" and kind == "livelock":
+        k = doc.get("loop_back_to")
+        if not isinstance(k, int) or not 0 <= k < len(events):
+            return False
+        same = lambda a, b: _normal_multiset(a) == _normal_multiset(b) and \
+            Counter(zip(a.frames, a.pending)) == Counter(zip(b.frames, b.pending)) and \
+            _normal_labelled(a) == _normal_labelled(b)
+        cycle = events[k:]
+        completed = {r for e, r, m in cycle if e == "move" or m == STAY}
+        return (same(history[k], final) and not any(h.gathered() for h in history[k:])
+                and any(e == "move" for e, _, _ in cycle) and completed == set(range(n)))
+    if not events:
+        return False
+    before, after = history[-2], history[-1]
+    event, r, move = events[-1]
+    if prop == "P3":
+        return before.gathered() and event == "look" and move != STAY
+    if event != "move":
+        return False
+    l0, r0, top0, low0 = _edge_facts(before.positions)
+    l1, r1, top1, low1 = _edge_facts(after.positions)
+    was = before.positions[r]
+    if prop == "P1e":
+        return any(_dist(was, before.positions[q]) <= 1 and _dist(after.positions[r], after.positions[q]) > 1
+                   for q in range(n) if q != r)
+    if prop == "L3":
+        return was[0] in (l0, r0) and not is_extreme(before.local_view(r))
+    if prop == "L4":
+        return any(e0 == e1 and top1 - low1[e1] > top0 - low0[e0] for e0, e1 in ((l0, l1), (r0, r1)))
+    if prop == "L5":
+        return r1 - l1 > r0 - l0
+    if prop == "L6":
+        return (was[0] in (l0, r0) and was[1] == low0[was[0]]
+                and move == frame_move(FRAME_NAMES[before.frames[r]], S))
+    return False
+
+
+def _normal_labelled(swarm):
+    """Positions up to translation with frames and recorded moves, as a multiset."""
+    h0, c0 = min((h, c) for c, h in swarm.positions)
+    return Counter(((c - c0, h - h0), f, p) for (c, h), f, p in zip(swarm.positions, swarm.frames, swarm.pending))

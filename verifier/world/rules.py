@@ -1,0 +1,336 @@
+"""Rule tables: a move for each of the 64 views, the paper's Algorithm 1 derived from its
+definitions, loading/validating tables in the docs/spec.md §3 JSON format, and the picture of a
+table that ``verify table`` prints.
+
+A view is the 6-bit occupancy mask of a robot's neighbours in its *local* frame
+(bit order N, NE, SE, S, SW, NW); a move is a direction index or ``STAY``
+(see :mod:`verifier.world.grid`).
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from html import escape
+from pathlib import Path
+from typing import NamedTuple
+
+from ..errors import InputError, TableError
+from ..schemas import validate
+from .grid import (
+    AGREEMENT_FRAMES,
+    MOVE_NAMES,
+    NE,
+    NW,
+    SE,
+    STAY,
+    SW,
+    N,
+    S,
+    frame_move,
+    frame_view,
+    parse_view_key,
+    view_key,
+)
+from .picture import LEGEND, SVG_LEGEND, side_by_side, view_picture, view_svg
+
+__all__ = [
+    "RuleTable", "is_extreme", "named_positions", "paper_move", "paper_table",
+    "is_invariant", "load_table", "parse_table", "table_of", "table_document", "resolve_table",
+]
+
+VIEWS = range(64)
+_MOVE_BY_NAME = {name: i for i, name in enumerate(MOVE_NAMES)}
+
+
+class RuleTable(NamedTuple):
+    """An algorithm: ``moves[view]`` is the local move for each of the 64 local views.
+
+    A view is a 6-bit mask of the occupied neighbours in the robot's own frame (bit
+    order N, NE, SE, S, SW, NW; written as a key such as ``"001000"``, only SE
+    occupied); a move is an index into :data:`verifier.world.grid.MOVE_NAMES`. Tables
+    are plain tuples: equal when name and moves are.
+
+    Examples
+    --------
+    >>> paper = RuleTable.paper()
+    >>> paper.to_dict()["rules"]["001000"]
+    'SE'
+    >>> variant = paper.with_move("001000", "stay")
+    >>> variant.name, variant.to_dict()["rules"]["000010"]
+    ('paper~001000:stay', 'stay')
+    >>> RuleTable.from_dict({"name": "mine", "rules": {"001000": "SE"}}).to_dict()["rules"]["001000"]
+    'SE'
+    """
+
+    name: str
+    moves: tuple[int, ...]
+
+    def move(self, view: int) -> int:
+        return self.moves[view]
+
+    @classmethod
+    def paper(cls) -> RuleTable:
+        """Algorithm 1 of the paper (*1-hop 1-axis gather*), derived view by view
+        (:func:`paper_move`)."""
+        return paper_table()
+
+    @classmethod
+    def from_json(cls, path: str | Path) -> RuleTable:
+        """Load a rule-table file (docs/spec.md §3).
+
+        Raises
+        ------
+        TableError
+            The file cannot be read or is not a valid table; the one-line message names
+            the file and the entry, as ``verify`` prints it.
+        """
+        return load_table(path)
+
+    @classmethod
+    def from_dict(cls, doc: dict, source: str = "table") -> RuleTable:
+        """A table from its docs/spec.md §3 document (``{"name": ..., "rules": {view: move},
+        "default": "stay"}``); ``source`` names it in error messages and is the name
+        when ``doc`` has none.
+
+        Raises
+        ------
+        TableError
+            ``doc`` is not a valid table.
+        """
+        return table_of(doc, source)
+
+    @classmethod
+    def resolve(cls, spec) -> RuleTable:
+        """The table ``spec`` names: a :class:`RuleTable` as it is, a dict
+        (:meth:`from_dict`), ``"paper"`` (:meth:`paper`) or a path (:meth:`from_json`)."""
+        if isinstance(spec, RuleTable):
+            return spec
+        if isinstance(spec, dict):
+            return table_of(spec, "table")
+        return resolve_table(str(spec))
+
+    def to_dict(self) -> dict:
+        """The docs/spec.md §3 document, all 64 views listed (what ``verify table --json`` prints)."""
+        return table_document(self)
+
+    def with_move(self, view: int | str, move: int | str, *, mirror: bool = True,
+                  name: str | None = None) -> RuleTable:
+        """A variant: ``view`` (a key such as ``"001000"`` or its mask) makes ``move``
+        (a name such as ``"SE"`` or ``"stay"``, or its index).
+
+        With ``mirror`` (the default) the mirror image of ``view`` makes the mirrored
+        move too, so a mirror-invariant table stays mirror-invariant (as the mutants of
+        :mod:`verifier.studies.mutants` are built). The variant is named
+        ``<name>~<view>:<move>`` unless ``name`` is given.
+
+        Raises
+        ------
+        TableError
+            An unknown view or move, or, with ``mirror``, a view that is its own mirror
+            image given a move that is not (only N, S and stay are).
+        """
+        source = f"{self.name}.with_move"
+        if isinstance(view, str):
+            try:
+                view = parse_view_key(view)
+            except ValueError as exc:
+                raise TableError(f"{source}: {exc}") from None
+        if not isinstance(view, int) or view not in VIEWS:
+            raise TableError(f"{source}: {view!r} is not a view (a key such as '001000' or 0..63)")
+        if not isinstance(move, int) or move not in range(len(MOVE_NAMES)):
+            move = _parse_move(move, f"view {view_key(view)}", source, TableError)
+        moves = list(self.moves)
+        moves[view] = move
+        if mirror:
+            image, mirrored = frame_view("mirror", view), frame_move("mirror", move)
+            if image == view and mirrored != move:
+                raise TableError(f"{source}: view {view_key(view)} is its own mirror image: only N, S or "
+                                 f"stay keep the table mirror-invariant (mirror=False sets it alone)")
+            moves[image] = mirrored
+        return RuleTable(name or f"{self.name}~{view_key(view)}:{MOVE_NAMES[move]}", tuple(moves))
+
+    def _summary(self) -> tuple[str, str, str]:
+        """What :meth:`text` and :meth:`_repr_html_` say around the pictures: how many views
+        move, under which agreement levels the table is frame-invariant, the moves' counts."""
+        moving = sum(1 for v in VIEWS if self.moves[v] != STAY)
+        levels = ", ".join(f"{level}: {'yes' if is_invariant(self, level) else 'no'}"
+                           for level in ("two-axis", "one-axis", "direction-only"))
+        counts = {name: sum(1 for v in VIEWS if MOVE_NAMES[self.moves[v]] == name) for name in MOVE_NAMES}
+        return (f"rule table {self.name!r}: {moving} of 64 views move; every other view stays.",
+                f"frame-invariant under {levels}",
+                "moves: " + ", ".join(f"{name} {k}" for name, k in counts.items() if k))
+
+    def text(self) -> str:
+        """The table as ``verify table`` prints it: every moving view drawn with its move."""
+        moving = [v for v in VIEWS if self.moves[v] != STAY]
+        head, levels, moves = self._summary()
+        return "\n".join([head, levels, f"views are local (up = agreed N); {LEGEND}", "",
+                          *side_by_side([view_picture(v, self.moves[v]) for v in moving]), moves])
+
+    def __repr__(self) -> str:
+        """The name, how many views make each move, and the agreement levels under which
+        frames do not matter (:meth:`text` draws the moves; two tables may print alike)."""
+        moving = [m for m in self.moves if m != STAY]
+        counts = ", ".join(f"{MOVE_NAMES[m]} {moving.count(m)}" for m in sorted(set(moving)))
+        levels = [level for level in AGREEMENT_FRAMES if is_invariant(self, level)]
+        # Never empty: two-axis agreement leaves the identity frame only.
+        return (f"<RuleTable {self.name!r}: {len(moving)} of 64 views move{f' ({counts})' if counts else ''}; "
+                f"frame-invariant under {', '.join(levels)}>")
+
+    def _repr_html_(self) -> str:
+        """What :meth:`text` says, for notebooks, with every moving view drawn as a small SVG."""
+        head, levels, moves = self._summary()
+        views = "".join(view_svg(v, self.moves[v]) for v in VIEWS if self.moves[v] != STAY)
+        return (f'<div style="font-family: sans-serif"><p><b>{escape(head)}</b> {escape(levels)}. '
+                f"Views are local (up = agreed N); "
+                f"{escape(SVG_LEGEND)}.</p>"
+                f'<div style="display: flex; flex-wrap: wrap; gap: 4px 10px">{views}</div>'
+                f"<p>{escape(moves)}</p></div>")
+
+
+def _occupied(view: int, direction: int) -> bool:
+    return bool(view >> direction & 1)
+
+
+@functools.cache
+def is_extreme(view: int) -> bool:
+    """Definition ``extreme``: N is empty and the right {NE, SE} or left {NW, SW} open half is empty.
+
+    >>> is_extreme(1 << SE), is_extreme((1 << SE) | (1 << SW)), is_extreme(1 << N)
+    (True, False, False)
+    """
+    right = _occupied(view, NE) or _occupied(view, SE)
+    left = _occupied(view, NW) or _occupied(view, SW)
+    return not _occupied(view, N) and not (right and left)
+
+
+def named_positions(view: int) -> tuple[int, int | None, int | None]:
+    """``(v1, v2, v3)`` of an extreme robot (Section 4, Fig. "uniname").
+
+    ``v1`` is S; ``v2``, ``v3`` are the lower and upper neighbour on the non-empty
+    open half (right: SE, NE; left: SW, NW). With both halves empty only ``v1``
+    exists and ``v2 = v3 = None``.
+    """
+    if _occupied(view, NE) or _occupied(view, SE):
+        return S, SE, NE
+    if _occupied(view, NW) or _occupied(view, SW):
+        return S, SW, NW
+    return S, None, None
+
+
+def paper_move(view: int) -> int:
+    """The move of Algorithm 1 (*1-hop 1-axis gather*) for a robot with local ``view``.
+
+    Extreme robot: no neighbour → stay (terminate); only ``v3``, or exactly
+    ``v1`` and ``v3`` → stay; ``v1`` occupied and ``v3`` empty → ``v1``;
+    otherwise → ``v2``. Non-extreme robot: S iff both ``v2`` positions (SE, SW)
+    are occupied and nothing has a positive y-coordinate (N, NE, NW empty).
+
+    >>> MOVE_NAMES[paper_move(1 << SE)], MOVE_NAMES[paper_move((1 << SE) | (1 << SW))]
+    ('SE', 'S')
+    """
+    if not is_extreme(view):
+        down_pair = _occupied(view, SE) and _occupied(view, SW)
+        above = _occupied(view, N) or _occupied(view, NE) or _occupied(view, NW)
+        return S if down_pair and not above else STAY
+    if view == 0:
+        return STAY
+    v1, v2, v3 = named_positions(view)
+    if v3 is None:
+        # Both open halves empty: only v1 = S can be occupied, so move there.
+        return v1
+    if view in (1 << v3, (1 << v1) | (1 << v3)):
+        return STAY
+    if _occupied(view, v1) and not _occupied(view, v3):
+        return v1
+    return v2
+
+
+def paper_table() -> RuleTable:
+    """Algorithm 1 as a rule table, derived view by view from :func:`paper_move`."""
+    return RuleTable("paper", tuple(paper_move(v) for v in VIEWS))
+
+
+def is_invariant(table: RuleTable, agreement: str) -> bool:
+    """Whether the table commutes with every frame the adversary may give under ``agreement``.
+
+    A robot in frame ``f`` that sees global view ``g`` moves ``f(table[f(g)])``;
+    the table is frame-invariant iff that equals ``table[g]`` for every frame
+    and view, and then frames need not be part of the state (docs/spec.md §2).
+    """
+    return all(frame_move(f, table.moves[frame_view(f, v)]) == table.moves[v]
+               for f in AGREEMENT_FRAMES[agreement] for v in VIEWS)
+
+
+# ---------------------------------------------------------------- JSON files (docs/spec.md §3)
+
+def table_document(table: RuleTable) -> dict:
+    """The docs/spec.md §3 document of a table, listing all 64 views (keys sorted)."""
+    rules = {view_key(v): MOVE_NAMES[table.moves[v]] for v in VIEWS}
+    return {"name": table.name, "rules": dict(sorted(rules.items())), "default": "stay"}
+
+
+def _reject_duplicates(pairs):
+    seen = {}
+    for key, value in pairs:
+        if key in seen:
+            raise InputError(f"duplicate key {key!r}")
+        seen[key] = value
+    return seen
+
+
+def _parse_move(value, where: str, source: str, error: type[InputError] = InputError) -> int:
+    if not isinstance(value, str) or value not in _MOVE_BY_NAME:
+        raise error(f"{source}: {where}: {value!r} is not a move "
+                    f"(one of {', '.join(MOVE_NAMES)})")
+    return _MOVE_BY_NAME[value]
+
+
+def json_document(text: str, source: str, error: type[InputError] = InputError):
+    """A JSON document with no repeated key; ``error`` (an :class:`InputError`) naming
+    ``source`` if not."""
+    try:
+        return json.loads(text, object_pairs_hook=_reject_duplicates)
+    except InputError as exc:
+        raise error(f"{source}: {exc}") from None
+    except (json.JSONDecodeError, RecursionError) as exc:
+        raise error(f"{source}: not valid JSON: {exc}") from None
+
+
+def read_text(path: str | Path, what: str, error: type[InputError] = InputError) -> str:
+    """The text of a file; ``error`` (an :class:`InputError`, one line) naming it and
+    ``what`` it should hold."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise error(f"{path}: cannot read {what}: {exc.__class__.__name__}: "
+                    f"{getattr(exc, 'strerror', None) or exc}") from None
+
+
+def table_of(doc, source: str, *, check_schema: bool = True) -> RuleTable:
+    """The table of a rule-table document (parsed JSON), checked against
+    docs/schemas/rule-table.schema.json unless the caller did (``check_schema=False``: a
+    trace's algorithm, checked with the trace); :class:`TableError` names ``source`` and
+    the entry. ``name`` defaults to the stem of ``source``."""
+    if check_schema:
+        validate(doc, "rule-table", source)
+    moves = [_MOVE_BY_NAME[doc.get("default", "stay")]] * 64
+    for key, value in doc["rules"].items():
+        moves[parse_view_key(key)] = _MOVE_BY_NAME[value]
+    return RuleTable(doc.get("name", Path(source).stem), tuple(moves))
+
+
+def parse_table(text: str, source: str) -> RuleTable:
+    """Parse and validate a rule-table document; :class:`TableError` names ``source`` and the entry."""
+    return table_of(json_document(text, source, TableError), source)
+
+
+def load_table(path: str | Path) -> RuleTable:
+    """Load a rule-table JSON file (docs/spec.md §3), raising :class:`TableError` with a one-line reason."""
+    return parse_table(read_text(path, "rule table", TableError), str(path))
+
+
+def resolve_table(spec: str) -> RuleTable:
+    """``paper`` for Algorithm 1, otherwise a path to a rule-table file."""
+    return paper_table() if spec == "paper" else load_table(spec)
