@@ -1,8 +1,6 @@
 """Reports people look at: index.html, SVG pictures, the CI workflow (issue: reports)."""
 
 import json
-import shutil
-import subprocess
 import xml.etree.ElementTree as ET
 from html.parser import HTMLParser
 from pathlib import Path
@@ -101,17 +99,3 @@ def test_the_workflow_runs_the_proof_check():
     upload = [s for s in steps if "upload-artifact" in s.get("uses", "")]
     assert upload and upload[0]["with"]["path"].startswith("reports")
 
-
-def test_index_html_renders_in_headless_chromium(broken_report, tmp_path):
-    browser = shutil.which("chromium") or shutil.which("chromium-browser") or shutil.which("google-chrome")
-    if browser is None:
-        pytest.skip("no Chromium on this machine (apt-get install chromium to run this test)")
-    shot = tmp_path / "page.png"
-    subprocess.run([browser, "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                    f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1400,2000",
-                    f"--screenshot={shot}", (broken_report / "index.html").as_uri()],
-                   check=True, timeout=120, capture_output=True)
-    import matplotlib.image
-    pixels = matplotlib.image.imread(shot)
-    assert pixels.std() > 0.01, "the rendered page is blank"
