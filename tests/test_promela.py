@@ -30,7 +30,7 @@ def test_export_writes_the_table_and_robots(tmp_path, capsys):
 
 def spin_errors(table, config, tmp_path):
     if not (shutil.which("spin") and shutil.which("gcc")):
-        pytest.skip("SPIN or gcc absent (apt-get install spin)")
+        pytest.skip("SPIN or gcc absent: apt-get install spin gcc to run this test")
     (tmp_path / "m.pml").write_text(promela_model(table, parse_configuration(config)))
     subprocess.run(["spin", "-a", "m.pml"], cwd=tmp_path, check=True, capture_output=True)
     subprocess.run(["gcc", "-O2", "-DSAFETY", "-o", "pan", "pan.c"], cwd=tmp_path, check=True, capture_output=True)
