@@ -1,5 +1,5 @@
 """Studies built on checking: single-view mutants, Theorem 1's impossibility, synthesis of
-rule tables, cutoff proofs of the local lemmas for every n, Promela export, and one
-start's whole state graph."""
+rule tables, cutoff proofs of the local lemmas for every n, Promela export, one
+start's whole state graph, and simulations of large swarms."""
 
-__all__ = ["mutants", "impossibility", "synthesize", "locality", "promela", "state_graph"]
+__all__ = ["mutants", "impossibility", "synthesize", "locality", "promela", "state_graph", "simulate"]
