@@ -39,6 +39,7 @@ KINDS = {
     "summary": InputError,
     "proof": InputError,
     "synthesis": InputError,
+    "simulation": InputError,
     "manifest": InputError,
 }
 

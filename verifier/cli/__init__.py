@@ -39,6 +39,7 @@ SUBCOMMANDS = {
     "graph": ("graph", "graph_parser", "cmd_graph"),
     "synthesize": ("synthesis", "synthesize_parser", "cmd_synthesize"),
     "prove": ("proofs", "prove_parser", "cmd_prove"),
+    "simulate": ("simulate", "simulate_parser", "cmd_simulate"),
 }
 
 
@@ -59,7 +60,8 @@ COMMANDS_HELP = """commands (run 'verify COMMAND --help' for a command's options
   export-promela a Promela model of one configuration for SPIN (verify export-promela --config ...)
   graph       one start's whole state graph, drawn or as GraphML/DOT (verify graph --config ...)
   synthesize  every table of a family that works up to N (verify synthesize --family no-up --max-robots N)
-  prove       the local lemmas for every n, by cutoff arguments (verify prove [--json])"""
+  prove       the local lemmas for every n, by cutoff arguments (verify prove [--json])
+  simulate    random and adversarial runs of large swarms (verify simulate --robots 100 --runs 200)"""
 
 
 def top_parser() -> Parser:

@@ -68,6 +68,7 @@ from ..errors import InputError
 from ..models.ssync import SsyncModel
 from ..properties.catalog import PROPERTIES
 from ..traces.document import Swarm, build_trace
+from ..traces.provenance import table_digest
 from ..traces.replay import ReplayError, replay
 from ..world.configuration import FRAME_INDEX, FRAME_NAMES
 from ..world.grid import AGREEMENT_FRAMES, OFFSETS, STAY, S, frame_move, frame_view, is_connected
@@ -164,18 +165,14 @@ class Look:
         The checks of :data:`verifier.models.ssync.SsyncModel.state_checks`, over arrays."""
         move, c, h = self.move, self.c, self.h
         moving = move != STAY
-        if self.gathered:
-            if moving.any():
-                yield "P3", "gathered-moves", _first(moving)
-            return
-        if not moving.any():
-            yield "P3", "deadlock", None
-        top = h.max()
         up = _DH[move] > 0
-        if up.any():
-            yield "L2", "no-descent", _first(up)
-        elif ((h == top) & (_DH[move] >= 0)).any():
-            yield "L2", "no-descent", _first((h == top) & (_DH[move] >= 0))
+        if self.gathered and moving.any():
+            yield "P3", "gathered-moves", _first(moving)
+        if not self.gathered and not moving.any():
+            yield "P3", "deadlock", None
+        stuck = (h == h.max()) & (_DH[move] >= 0) & (not self.gathered)
+        if up.any() or stuck.any():
+            yield "L2", "no-descent", _first(up if up.any() else stuck)
         left, right = c.min(), c.max()
         edge = (c == left) | (c == right)
         l3 = edge & ~self.extreme & (self.local_move != STAY)
@@ -634,6 +631,7 @@ def _report(table, scheduler, agreement, n, starts, runs, seed, adversary, beam,
         "format": "verifier-simulation/1",
         "status": status,
         "algorithm": table.name,
+        "table_sha256": table_digest(table),
         "robots": n,
         "runs": runs,
         "runs_done": len(results),
