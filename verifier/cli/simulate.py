@@ -72,8 +72,8 @@ def simulate_parser() -> Parser:
     p.add_argument("--runs-per-start", type=positive_int, default=4, metavar="K",
                    help="with random starts, this many consecutive runs share one start (P5 compares them)")
     p.add_argument("--seed", type=_seed, default=0, metavar="S",
-                   help="the seed of every random choice: the same seed gives the same runs")
-    p.add_argument("--adversary", nargs="+", default=["random"], metavar="random|greedy-slow|beam K",
+                   help="the seed of every random choice (default 0): the same seed gives the same runs and the same JSON")
+    p.add_argument("--adversary", nargs="+", default=["random"], metavar=("random|greedy-slow|beam", "K"),
                    help="random: a uniformly random non-empty subset each round; greedy-slow: the free "
                         "stayers and one mover per round, keeping the top layer high; beam K: a beam "
                         "search over epochs keeping the K slowest (K defaults to 4)")
