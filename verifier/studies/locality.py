@@ -102,15 +102,70 @@ distance 2 from it (so its view is unchanged) that joins that robot to the
 patch's first occupied cell among NE, SE and S: it and its neighbours (at most
 4) and the chain make 9. ``e_r`` is the mirror image.
 
-**Bounded** (no local argument): P2 (the polygon is the initial configuration's
-and a robot's escape depends on the whole run), the livelock half of P3 (a fair
-cycle of the whole state graph), P4 (epochs count rounds of the whole swarm) and
-P5 (where a schedule gathers depends on the whole run).
+**P2** (Lemma 7), by half-planes, cutoff 7. The polygon of docs/spec.md §7 is the
+intersection of five half-planes ``φ >= β``, each a linear functional of a vertex
+and a bound fixed by the initial configuration: ``c >= c_min``, ``-c >= -c_max``,
+``-h >= -h_max``, ``h + c >= h_min + c_min`` and ``h - c >= h_min - c_max``
+(:data:`HALF_PLANES`; the exact inequalities of
+:class:`verifier.world.grid.BoundingPolygon`, in doubled coordinates). Each holds
+for every robot of the initial configuration. Induction over rounds: let every
+robot satisfy ``φ >= β`` before a round; a robot at ``p`` with *slack*
+``k = φ(p) - β >= 0`` moving ``d`` ends at ``φ(p) + φ(d)``, below the line only if
+``k + φ(d) < 0``. Every cell ``p + e`` with ``k + φ(e) < 0`` is below the line, so
+empty by the hypothesis: the robot's view has that set ``E_k`` of cells empty, and
+the move that would cross is into ``E_k``. So if no view with ``E_k`` empty moves
+into ``E_k``, in any frame of the agreement, for each ``k < max(-φ(d))``, every
+robot keeps ``φ >= β`` (a robot with more slack cannot cross: a move changes ``φ``
+by at most ``max(-φ(d))``). The step reads only each mover's own view and move, so
+it holds whichever robots are activated (SSYNC: several move at once, each from the
+same configuration; FSYNC: all), on any number of robots, connected or not, with
+several on a vertex or not. The slacks matter because a move is not a unit of
+every functional: N lowers ``-h`` by 2, so a robot one height under ``h_max``
+(slack 1, only N above the line) must not move N, and the diagonal half-planes
+change by 2 under S and SW (SE). A half-plane whose condition fails has a failing
+view; its patch (the robot and its neighbours, one round, the robot alone
+activated under SSYNC) is a real counterexample when a robot ends outside the
+patch's own polygon (the patch is an initial configuration); otherwise that
+half-plane is inconclusive. P2 is proven when all five are.
+
+**P3, livelock** (Theorem 2), by a ranking function (:data:`POTENTIALS`). ``Σh``
+over the robots: with L2 proven no move goes up, and every move of the grid that
+does not go up lowers ``h`` by 1 or 2, so every non-stuttering round lowers ``Σh``
+by at least 1. With P2 proven every robot stays in the polygon, which is bounded, so
+``Σh`` is bounded below and every run makes finitely many non-stuttering rounds:
+no cycle of non-stuttering steps exists at all, fair or not (a cycle of the state
+graph, stored up to translation and mirror, is a run that returns to a translate
+or mirror image, which an unbounded number of rounds would need). P3 is proven when
+its deadlock, gathered and livelock halves are: then a fair run, whose moves stop,
+ends in a configuration where every activated robot stays, which is gathered (with
+P1 it is connected, and no connected non-gathered configuration is a deadlock).
+
+**P4** (Theorems 3-4), by a chain, premises P1, L2, P2. While the swarm is not
+gathered it is connected (P1), so in each epoch every robot on the top layer ``H``
+at the epoch's start is activated while still on ``H``, ``H`` is then still the top
+(no move goes up) and it moves strictly down (L2); nobody rises to ``H``. So
+``H_t`` drops by at least one layer (1 in doubled units) per epoch before gathering.
+Every robot stays in the polygon (P2), whose lowest layer ``L >= h_min - w/2``
+holds a single vertex (two vertices of one layer are two columns apart, and the
+lower sides have slopes ±1), so a non-gathered configuration has ``H_t >= L + 1``.
+A schedule that gathers in epoch ``T`` is not gathered after epoch ``T - 1``:
+``h_max - (T - 1) >= L + 1``, so ``T <= (h_max - h_min) + w/2``. A connected set of
+``k`` vertices has ``(h_max - h_min) + w <= 2(k - 1)`` (a spanning tree's ``k - 1``
+edges each change ``|c| + |h|`` by 2, and both ranges are read along its paths),
+so ``T <= 2(n - 1)``: within Theorem 4's ``5/2 (n + 1)`` and the follow-up's ``2n``
+for every n. The exact ``n - 1`` that ``verify`` measures is not proven.
+
+Each proven claim lists its *premises* (the claims its argument uses): P1 <= P1e,
+P3 <= its three halves, P3-livelock <= the potential's, P4 <= P1, L2, P2. A claim
+whose premises are not all proven keeps the status ``bounded`` with the reason.
+
+**Bounded** (no local argument): P5 (where a schedule gathers depends on the whole run).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from fractions import Fraction
 from functools import lru_cache
 from itertools import product
 from typing import Callable, Iterable, NamedTuple
@@ -122,10 +177,11 @@ from ..properties.catalog import PROPERTIES
 from ..traces.document import build_trace, pick_robots, swarm_of_state
 from ..traces.replay import ReplayError, replay
 from ..world.configuration import Group, vertices
-from ..world.grid import DIRECTIONS, NE, NW, OFFSETS, SE, STAY, SW, N, S, is_connected
+from ..world.grid import DIRECTIONS, NE, NW, OFFSETS, SE, STAY, SW, N, S, bounding_polygon, is_connected
 from ..world.rules import RuleTable
 
-__all__ = ["Patch", "Verdict", "ARGUMENTS", "BOUNDED", "STATUSES", "prove", "every_n", "every_n_line"]
+__all__ = ["Patch", "Verdict", "ARGUMENTS", "BOUNDED", "HALF_PLANES", "POTENTIALS", "EPOCH_CHAIN", "STATUSES",
+           "prove", "polygon_verdict", "livelock_verdict", "epoch_verdict", "every_n", "every_n_line"]
 
 STATUSES = ("proven", "violated", "inconclusive", "bounded")
 
@@ -152,7 +208,8 @@ class Patch(NamedTuple):
 class Verdict:
     """One property's answer: ``status`` (one of :data:`STATUSES`), the ``cutoff``,
     how many ``patches`` were checked, the ``argument`` in one line, the ``reason``
-    for an inconclusive verdict, and for a violation its replayed ``trace`` (n = its robots)."""
+    for an inconclusive or bounded verdict, for a violation its replayed ``trace``
+    (n = its robots), and the ``premises``, ``parts`` and ``bound`` of a chain."""
 
     prop: str
     status: str
@@ -161,6 +218,12 @@ class Verdict:
     patches: int = 0
     trace: dict | None = None
     reason: str | None = None
+    #: The claims the argument uses (each proven when this one is).
+    premises: tuple[str, ...] = ()
+    #: P2: each half-plane's status; ``None`` elsewhere.
+    parts: dict[str, str] | None = None
+    #: P4: the bound on the worst-case epochs it proves, as a function of n.
+    bound: str | None = None
 
 
 # ------------------------------------------------------------------ patches
@@ -316,6 +379,8 @@ class Argument(NamedTuple):
     real: Callable | None = None
     #: Why a local failure that no patch turns into a counterexample leaves the question open.
     open: str | None = None
+    #: The claims the argument uses besides its patches.
+    premises: tuple[str, ...] = ()
 
     @property
     def exact(self) -> bool:
@@ -337,7 +402,7 @@ ARGUMENTS = (
     Argument("P1", "P1", None, _edge_patches,
              "if P1e holds for every n, every edge of the visibility graph stays within one hop, "
              "so the swarm stays connected", fails=_loses_edge, real=_disconnects,
-             open="whether a lost edge disconnects the swarm depends on the rest of it"),
+             open="whether a lost edge disconnects the swarm depends on the rest of it", premises=("P1e",)),
     Argument("P3-deadlock", "P3", ("deadlock",), _top_patches,
              "a non-gathered connected configuration has a robot on H_t with a lower neighbour "
              "(4 robots); if no such view stays, that robot moves", fails=_top_stays,
@@ -364,12 +429,10 @@ ARGUMENTS = (
 )
 
 BOUNDED = {
-    "P2": "the polygon is the initial configuration's: whether a robot leaves it depends on the whole run",
-    "P3": "the livelock half depends on the whole configuration (a fair cycle of the global state graph)",
-    "P4": "epochs count rounds of the whole swarm",
     "P5": "where a schedule gathers depends on the whole run",
 }
-_ORDER = ("P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P4", "P5", "L2", "L3", "L4", "L5", "L6")
+_ORDER = ("P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P3-livelock", "P4", "P5",
+          "L2", "L3", "L4", "L5", "L6")
 
 
 def _trace(model, patch: Patch, prop: str, kind: str, text: str, action) -> dict:
@@ -395,7 +458,7 @@ def _trace(model, patch: Patch, prop: str, kind: str, text: str, action) -> dict
 def _judge(argument: Argument, ssync, model, multiplicity: bool) -> Verdict:
     patches = list(argument.patches(ssync.frames))
     cutoff = max(p.robots for p in patches)
-    verdict = Verdict(argument.id, "proven", argument.text, cutoff, len(patches))
+    verdict = Verdict(argument.id, "proven", argument.text, cutoff, len(patches), premises=argument.premises)
     fails = argument.fails or (lambda m, p: _check(m, p, argument.check, argument.kinds) is not None)
     failing = [p for p in patches if fails(ssync, p)]
     if not failing:
@@ -419,6 +482,148 @@ def _judge(argument: Argument, ssync, model, multiplicity: bool) -> Verdict:
     return verdict
 
 
+# ------------------------------------------------------------------ P2: half-planes
+
+class HalfPlane(NamedTuple):
+    """One side of the polygon: every robot keeps ``a·c + b·h >= β`` (``weights`` = ``(a, b)``),
+    ``β`` the functional's bound from the initial configuration's extremes."""
+
+    id: str
+    weights: tuple[int, int]
+
+
+HALF_PLANES = (
+    HalfPlane("c >= c_min", (1, 0)),
+    HalfPlane("c <= c_max", (-1, 0)),
+    HalfPlane("h <= h_max", (0, -1)),
+    HalfPlane("h + c >= h_min + c_min", (1, 1)),
+    HalfPlane("h - c >= h_min - c_max", (-1, 1)),
+)
+_ESCAPE = "a robot leaves the bounding polygon of the initial configuration"
+
+
+def _below(plane: HalfPlane) -> list[frozenset[int]]:
+    """The sets ``E_k`` of directions into which a robot with slack ``k`` would cross the
+    line, for every slack a move can cross from (distinct sets only)."""
+    a, b = plane.weights
+    change = {d: a * OFFSETS[d][0] + b * OFFSETS[d][1] for d in DIRECTIONS}
+    sets = [frozenset(d for d in DIRECTIONS if k + change[d] < 0) for k in range(-min(change.values()))]
+    return list(dict.fromkeys(sets))
+
+
+def _crossings(ssync, plane: HalfPlane) -> tuple[int, list[Patch]]:
+    """How many (slack set, view, frame) the half-plane's condition reads, and a patch for
+    each view and frame that breaks it: a move into ``E_k`` with ``E_k`` empty."""
+    rest = ssync.frames[0]
+    checked, failing = 0, {}
+    for cells in _below(plane):
+        for view in range(64):
+            if not _empty(view, *cells):
+                continue
+            for f in ssync.frames:
+                checked += 1
+                if ssync.global_move[f][view] in cells:
+                    others = tuple((c, h, rest, 1) for c, h in _cells(view))
+                    failing[view, f] = Patch(((0, 0, f, 1),) + others, ((0, 1),))
+    return checked, list(failing.values())
+
+
+def _escapes(model, patch: Patch):
+    """P2 on a patch's first round: a robot ends outside the patch's own polygon."""
+    groups = list(patch.groups)
+    action = _round(model, patch)
+    poly = bounding_polygon(g[:2] for g in groups)
+    if all(poly.contains(cell) for cell in vertices(model.after(groups, model.moves(groups), action))):
+        return None
+    return "escape", _ESCAPE, action
+
+
+def polygon_verdict(ssync, model) -> Verdict:
+    """P2 by the five half-planes of :data:`HALF_PLANES` (the module docstring has the
+    argument): each is proven, violated by a replayed patch, or inconclusive."""
+    parts, checked, shown, failures = {}, 0, None, 0
+    for plane in HALF_PLANES:
+        count, failing = _crossings(ssync, plane)
+        checked += count
+        failures += len(failing)
+        hit = next(((p, e) for p in sorted(failing, key=lambda p: p.robots) if (e := _escapes(model, p))), None)
+        parts[plane.id] = "violated" if hit else "inconclusive" if failing else "proven"
+        if hit and shown is None:
+            shown = hit
+    verdict = Verdict("P2", "proven", "a robot on a side of the polygon has the cells beyond it empty: no "
+                      "such view (the robot and its neighbours: 7 robots) moves across, so no round "
+                      "crosses a side", 7, checked, parts=parts)
+    if shown:
+        patch, (kind, text, action) = shown
+        verdict.status, verdict.trace = "violated", _trace(model, patch, "P2", kind, text, action)
+    elif failures:
+        verdict.status = "inconclusive"
+        verdict.reason = (f"{failures} views move across a side they see empty, but no patch leaves its "
+                          f"own polygon under {model.scheduler}: "
+                          + ", ".join(pid for pid, s in parts.items() if s != "proven") + " not proven")
+    return verdict
+
+
+# ------------------------------------------------------------------ P3: ranking functions
+
+class Potential(NamedTuple):
+    """A ranking function for the livelock half of P3: the claims that make every
+    non-stuttering round lower it by at least 1 and keep it bounded below."""
+
+    id: str
+    premises: tuple[str, ...]
+    text: str
+
+
+POTENTIALS = (
+    Potential("sum-h", ("L2", "P2"),
+              "Σh: no move goes up (L2), so every non-stuttering round lowers it by at least 1; it is "
+              "bounded below in the polygon (P2): finitely many moves, no cycle of moves"),
+)
+
+
+def livelock_verdict(verdicts: dict[str, Verdict]) -> Verdict:
+    """The livelock half of P3: proven by the first potential of :data:`POTENTIALS` whose
+    premises are all proven, else bounded."""
+    for potential in POTENTIALS:
+        if all(verdicts[p].status == "proven" for p in potential.premises):
+            return Verdict("P3-livelock", "proven", f"potential {potential.id}: {potential.text}",
+                           premises=potential.premises)
+    missing = sorted({p for q in POTENTIALS for p in q.premises if verdicts[p].status != "proven"})
+    return Verdict("P3-livelock", "bounded", "a fair cycle of the whole state graph; no potential applies",
+                   reason="no potential's premises are all proven (not proven: " + ", ".join(missing) + ")")
+
+
+# ------------------------------------------------------------------ P4: a chain
+
+#: The chain of P4's bound: its premises and the worst-case epochs they give.
+EPOCH_CHAIN = ("P1", "L2", "P2")
+EPOCH_BOUND = (2, -2)  # 2(n - 1): a·n + b
+
+
+def _within(bound: tuple[int, int], limit: tuple[Fraction, Fraction]) -> bool:
+    """Whether ``a·n + b <= a'·n + b'`` for every n >= 1 (both linear: at n = 1 and in slope)."""
+    (a, b), (a2, b2) = bound, limit
+    return a <= a2 and a + b <= a2 + b2
+
+
+def epoch_verdict(verdicts: dict[str, Verdict]) -> Verdict:
+    """P4's bound for every n by the chain of the module docstring (premises
+    :data:`EPOCH_CHAIN`): proven when they are and the bound is within Theorem 4's
+    ``5/2 (n + 1)``, else bounded."""
+    missing = [p for p in EPOCH_CHAIN if verdicts[p].status != "proven"]
+    text = ("H_t drops a layer per epoch before gathering (P1, L2), a non-gathered swarm stays above the "
+            "polygon's lowest vertex (P2), and height range + width <= 2(n-1) for a connected start: "
+            "worst-case epochs <= 2(n-1)")
+    if missing:
+        return Verdict("P4", "bounded", text, reason="premises not proven: " + ", ".join(missing))
+    within = [name for name, limit in (("the follow-up's 2n", (2, 0)), ("Theorem 4's 5/2 (n+1)", (Fraction(5, 2),) * 2))
+              if _within(EPOCH_BOUND, limit)]
+    if "Theorem 4's 5/2 (n+1)" not in within:
+        return Verdict("P4", "bounded", text, reason="the chain's bound exceeds 5/2 (n+1)")
+    return Verdict("P4", "proven", f"{text}, within {' and '.join(within)}", premises=EPOCH_CHAIN, bound="2(n-1)")
+
+
 def prove(table: RuleTable, *, scheduler: str = "ssync", agreement: str = "one-axis",
           multiplicity: bool = False) -> dict[str, Verdict]:
     """Every property's verdict for every n, in the order of docs/spec.md §7.
@@ -440,13 +645,31 @@ def prove(table: RuleTable, *, scheduler: str = "ssync", agreement: str = "one-a
     verdicts = {a.id: _judge(a, ssync, model, multiplicity) for a in ARGUMENTS}
     for pid, text in BOUNDED.items():
         verdicts[pid] = Verdict(pid, "bounded", text)
-    halves = [verdicts[h] for h in ("P3-deadlock", "P3-gathered") if verdicts[h].status == "violated"]
-    if halves:
-        half = halves[0]
-        verdicts["P3"].status, verdicts["P3"].trace = "violated", half.trace
-        verdicts["P3"].cutoff, verdicts["P3"].patches = half.cutoff, half.patches
-        verdicts["P3"].reason = f"its {half.prop[3:]} half has a local counterexample"
+    verdicts["P2"] = polygon_verdict(ssync, model)
+    verdicts["P3-livelock"] = livelock_verdict(verdicts)
+    verdicts["P4"] = epoch_verdict(verdicts)
+    verdicts["P3"] = _theorem_2(verdicts)
     return {pid: verdicts[pid] for pid in _ORDER}
+
+
+_HALVES = ("P3-deadlock", "P3-gathered", "P3-livelock")
+
+
+def _theorem_2(verdicts: dict[str, Verdict]) -> Verdict:
+    """P3 from its halves: violated when one has a local counterexample, proven when all three
+    are proven, else bounded."""
+    verdict = Verdict("P3", "bounded", "no deadlock, gathered stays gathered and no livelock: its three halves")
+    violated = [verdicts[h] for h in _HALVES if verdicts[h].status == "violated"]
+    if violated:
+        half = violated[0]
+        verdict.status, verdict.trace = "violated", half.trace
+        verdict.cutoff, verdict.patches = half.cutoff, half.patches
+        verdict.reason = f"its {half.prop[3:]} half has a local counterexample"
+    elif all(verdicts[h].status == "proven" for h in _HALVES):
+        verdict.status, verdict.premises = "proven", _HALVES
+    else:
+        verdict.reason = "not proven: " + ", ".join(h for h in _HALVES if verdicts[h].status != "proven")
+    return verdict
 
 
 @lru_cache(maxsize=64)
