@@ -16,12 +16,12 @@ from masks import without_timings
 from verifier.checking.run import run
 from verifier.cli import main
 from verifier.properties.local import bounds_of, distance, edge_depth_increased
-from verifier.studies.locality import ARGUMENTS, CHAINS, prove
+from verifier.studies.locality import ARGUMENTS, CHAINS, HALF_PLANES, crossing_sets, prove
 from verifier.studies.mutants import single_view_mutants
 from verifier.traces.replay import replay
 from verifier.world.configuration import vertices
-from verifier.world.grid import is_connected
-from verifier.world.rules import RuleTable, paper_table
+from verifier.world.grid import NE, NW, SE, STAY, SW, N, S, is_connected
+from verifier.world.rules import RuleTable, is_invariant, paper_table
 
 LOCAL = ("P1", "P1e", "P3", "L2", "L3", "L4", "L5", "L6")
 HALVES = {"deadlock": "P3-deadlock", "gathered-moves": "P3-gathered"}
@@ -81,11 +81,20 @@ def test_the_paper_table_is_proven_for_every_n():
     for scheduler in ("ssync", "fsync"):
         verdicts = prove(paper_table(), scheduler=scheduler)
         assert {pid for pid, v in verdicts.items() if v.status == "proven"} == {
-            "P1", "P1e", "P3-deadlock", "P3-gathered", "L2", "L3", "L4", "L5", "L6"}
-        assert {pid for pid, v in verdicts.items() if v.status == "bounded"} == {"P2", "P3", "P4", "P5"}
+            "P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P3-livelock", "P4",
+            "L2", "L3", "L4", "L5", "L6"}
+        assert {pid for pid, v in verdicts.items() if v.status == "bounded"} == {"P5"}
+        assert set(verdicts["P2"].parts.values()) == {"proven"} and len(verdicts["P2"].parts) == 5
+        assert verdicts["P4"].bound == "2(n-1)"
     cutoffs = {pid: v.cutoff for pid, v in prove(paper_table()).items() if v.cutoff}
-    assert cutoffs == {"P1": 10, "P1e": 10, "P3-deadlock": 4, "P3-gathered": 1, "L2": 7, "L3": 5,
+    assert cutoffs == {"P1": 10, "P1e": 10, "P2": 7, "P3-deadlock": 4, "P3-gathered": 1, "L2": 7, "L3": 5,
                        "L4": 9, "L5": 5, "L6": 4}
+
+
+def test_the_proof_graph_of_the_paper_table():
+    premises = {pid: v.premises for pid, v in prove(paper_table()).items() if v.premises}
+    assert premises == {"P1": ("P1e",), "P3": ("P3-deadlock", "P3-gathered", "P3-livelock"),
+                        "P3-livelock": ("L2", "P2"), "P4": ("P1", "L2", "P2")}
 
 
 @pytest.mark.parametrize("mutant", MUTANTS, ids=[m.label for m in MUTANTS])
@@ -121,6 +130,100 @@ def test_cutoffs_agree_under_fsync_and_with_multiplicity():
     for mutant in MUTANTS[::9]:
         _agree(mutant.table, 5, scheduler="fsync")
         _agree(mutant.table, 4, multiplicity=True)
+
+
+GLOBAL = ("P1", "P2", "P3", "P4")
+
+
+def _agree_for_every_n(table, max_robots, scheduler="ssync", agreement="one-axis"):
+    """The chains (P2, P3, P4) against the bounded search up to ``max_robots``: a claim proven
+    is never violated there (P4: no worst case above the bound proven), a P2 patch is a real
+    escape the search meets, and a claim is proven only with all its premises proven."""
+    verdicts = prove(table, scheduler=scheduler, agreement=agreement)
+    result = run(table, max_robots=max_robots, properties=GLOBAL, scheduler=scheduler, agreement=agreement)
+    found = result.violations
+    for pid, verdict in verdicts.items():
+        if verdict.status == "proven":
+            assert all(verdicts[p].status == "proven" for p in verdict.premises), f"{table.name}: {pid}"
+    if verdicts["P2"].status == "proven":
+        assert "P2" not in found, f"{table.name}: P2 proven but violated at n = {found['P2'].n}"
+    if verdicts["P2"].status == "violated":
+        replay(verdicts["P2"].trace)
+        m = verdicts["P2"].trace["n"]
+        assert m <= 7 and (m > max_robots or found["P2"].n <= m), table.name
+    if verdicts["P3"].status == "proven":
+        assert "P3" not in found, f"{table.name}: P3 proven but violated at n = {found['P3'].n}"
+    if verdicts["P3-livelock"].status == "proven":
+        assert "P3" not in found or found["P3"].kind != "livelock", table.name
+    if verdicts["P4"].status == "proven":
+        assert "P4" not in found, table.name
+        for row in result.per_n:
+            assert row["worst_epochs"] is not None and row["worst_epochs"] <= 2 * (row["n"] - 1), table.name
+    return verdicts, result
+
+
+@pytest.mark.parametrize("mutant", MUTANTS[::11], ids=[m.label for m in MUTANTS[::11]])
+def test_the_chains_agree_with_the_bounded_search_on_mutants(mutant):
+    _agree_for_every_n(mutant.table, 5)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mutant", MUTANTS, ids=[m.label for m in MUTANTS])
+def test_the_chains_agree_with_the_bounded_search_on_every_mutant_to_7(mutant):
+    _agree_for_every_n(mutant.table, 7)
+
+
+def _paper_with_two_changes(seed: int) -> RuleTable:
+    """The paper's table with two views moved down or stopped at random: mostly explicit frames,
+    and close enough to the paper's that some chains still prove their claims."""
+    rng = random.Random(seed)
+    moves = list(paper_table().moves)
+    for view in rng.sample(range(1, 64), 2):
+        moves[view] = rng.choice((S, SE, SW, STAY))
+    return RuleTable(f"paper-2-{seed}", tuple(moves))
+
+
+@pytest.mark.parametrize("seed", [0, 3, 4, 10, 11])
+def test_the_chains_agree_on_random_tables_with_explicit_frames(seed):
+    table = _paper_with_two_changes(seed)
+    assert not is_invariant(table, "one-axis")
+    _agree_for_every_n(table, 4)
+
+
+def test_the_chains_agree_under_fsync_and_two_axis():
+    for mutant in MUTANTS[5::22]:
+        _agree_for_every_n(mutant.table, 5, scheduler="fsync")
+    _agree_for_every_n(paper_table(), 5, agreement="two-axis")
+
+
+@pytest.mark.parametrize("label, premise, withdrawn", [
+    ("100000: stay -> N", "L2", ("P3-livelock", "P3", "P4")),  # a move up: Σh may rise
+    ("000000: stay -> S", "P2", ("P3-livelock", "P3", "P4")),  # a lone robot walks off its polygon
+    ("101000/100010: stay -> SE", "P1", ("P4",)),  # the swarm may come apart
+])
+def test_a_premise_that_fails_withdraws_its_conclusions(label, premise, withdrawn):
+    verdicts = prove(next(m for m in MUTANTS if m.label == label).table)
+    assert verdicts[premise].status == "violated"
+    assert all(verdicts[pid].status != "proven" for pid in withdrawn)
+    assert all(premise in verdicts[pid].reason for pid in withdrawn if verdicts[pid].status == "bounded"
+               and pid != "P3")
+
+
+def test_the_half_planes_cross_only_from_the_slack_a_move_can_cross():
+    sets = {plane.id: crossing_sets(plane) for plane in HALF_PLANES}
+    assert sets == {"c >= c_min": [{SW, NW}], "c <= c_max": [{NE, SE}], "h <= h_max": [{N, NE, NW}, {N}],
+                    "h + c >= h_min + c_min": [{S, SW}], "h - c >= h_min - c_max": [{SE, S}]}
+
+
+def test_an_escaping_view_is_a_replayed_counterexample_or_leaves_p2_inconclusive():
+    # A lone robot moving S walks off the polygon of its own vertex.
+    escape = prove(next(m for m in MUTANTS if m.label == "000000: stay -> S").table)["P2"]
+    assert escape.status == "violated" and escape.trace["n"] == 1 and escape.trace["kind"] == "escape"
+    replay(escape.trace)
+    assert escape.parts["h + c >= h_min + c_min"] == "violated" and escape.parts["c >= c_min"] == "proven"
+    # A move across a diagonal side whose patch keeps the mover inside its own polygon.
+    unsure = prove(next(m for m in MUTANTS if m.label == "010010/001001: stay -> SE").table)["P2"]
+    assert unsure.status == "inconclusive" and unsure.trace is None and "not proven" in unsure.reason
 
 
 def test_a_disconnection_first_seen_at_seven_robots_shows_as_a_p1e_patch():
@@ -186,7 +289,10 @@ def test_verify_prove_writes_its_document_and_replayable_traces(tmp_path, capsys
     p1e = doc["properties"]["P1e"]
     assert (p1e["status"], p1e["cutoff"], p1e["trace"]) == ("proven", 10, None)
     assert p1e["patches"] > 0 and p1e["argument"]
-    assert doc["properties"]["P2"]["status"] == "bounded"
+    assert doc["properties"]["P5"]["status"] == "bounded"
+    p4 = doc["properties"]["P4"]
+    assert (p4["status"], p4["bound"], p4["premises"]) == ("proven", "2(n-1)", ["P1", "L2", "P2"])
+    assert doc["properties"]["P2"]["parts"]["h <= h_max"] == "proven"
 
     assert main(["prove", "--json", "--agreement", "direction-only", "--report-dir", str(tmp_path)]) == 1
     doc = json.loads(capsys.readouterr().out)
@@ -217,10 +323,11 @@ def test_verify_prove_refuses_async_and_bad_tables_in_one_line(tmp_path, capsys)
 def test_the_run_report_has_an_every_n_column(tmp_path, capsys):
     assert main(["--max-robots", "3", "--report-dir", str(tmp_path), "--quiet"]) == 0
     line = capsys.readouterr().out.strip()
-    assert "Every n (verify prove): proven P1, P1e, P3-deadlock" in line and "bounded P2, P3, P4, P5" in line
+    assert "Every n (verify prove): proven P1, P1e, P2, P3, P3-deadlock" in line and "bounded P5." in line
     doc = json.loads((tmp_path / "summary.json").read_text())
     assert doc["properties"]["L2"]["every_n"] == "proven"
-    assert doc["properties"]["P4"]["every_n"] == "bounded"
+    assert doc["properties"]["P4"]["every_n"] == "proven"
+    assert doc["properties"]["P5"]["every_n"] == "bounded"
     assert "<th>every n</th>" in (tmp_path / "index.html").read_text()
     assert "| every n |" in (tmp_path / "summary.md").read_text()
     assert main(["--max-robots", "3", "--scheduler", "async", "--report-dir", str(tmp_path), "--json"]) == 0

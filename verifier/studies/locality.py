@@ -180,7 +180,7 @@ from ..world.configuration import Group, vertices
 from ..world.grid import DIRECTIONS, NE, NW, OFFSETS, SE, STAY, SW, N, S, bounding_polygon, is_connected
 from ..world.rules import RuleTable
 
-__all__ = ["Patch", "Verdict", "ARGUMENTS", "BOUNDED", "HALF_PLANES", "POTENTIALS", "EPOCH_CHAIN", "STATUSES",
+__all__ = ["Patch", "Verdict", "ARGUMENTS", "BOUNDED", "HALF_PLANES", "crossing_sets", "POTENTIALS", "EPOCH_CHAIN", "STATUSES",
            "prove", "polygon_verdict", "livelock_verdict", "epoch_verdict", "every_n", "every_n_line"]
 
 STATUSES = ("proven", "violated", "inconclusive", "bounded")
@@ -502,7 +502,7 @@ HALF_PLANES = (
 _ESCAPE = "a robot leaves the bounding polygon of the initial configuration"
 
 
-def _below(plane: HalfPlane) -> list[frozenset[int]]:
+def crossing_sets(plane: HalfPlane) -> list[frozenset[int]]:
     """The sets ``E_k`` of directions into which a robot with slack ``k`` would cross the
     line, for every slack a move can cross from (distinct sets only)."""
     a, b = plane.weights
@@ -516,7 +516,7 @@ def _crossings(ssync, plane: HalfPlane) -> tuple[int, list[Patch]]:
     each view and frame that breaks it: a move into ``E_k`` with ``E_k`` empty."""
     rest = ssync.frames[0]
     checked, failing = 0, {}
-    for cells in _below(plane):
+    for cells in crossing_sets(plane):
         for view in range(64):
             if not _empty(view, *cells):
                 continue
