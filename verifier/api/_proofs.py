@@ -1,4 +1,4 @@
-"""``verifier.prove``: the local lemmas for every n, by cutoff arguments."""
+"""``verifier.prove``: every claim for every n, by cutoff arguments and chains."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ from html import escape
 from pathlib import Path
 
 from ..errors import InputError
+from ..reports.proofs import proof_graph
 from ..traces.provenance import provenance, stamp, started_now
 from ..world.rules import RuleTable
 from ._shared import Study, check_model, coloured, html_result
@@ -51,7 +52,7 @@ class ProofResult(Study):
         doc = self._doc
         robots = "with multiplicity" if doc["multiplicity"] else "on distinct vertices"
         lines = [f"algorithm {doc['algorithm']!r}, scheduler {doc['scheduler']}, agreement {doc['agreement']}, "
-                 f"initial robots {robots}: every n, by cutoff arguments", "",
+                 f"initial robots {robots}: every n, by cutoff arguments and chains", "",
                  f"{'property':<12} {'claim':<17} {'status':<13} {'cutoff':>6} {'patches':>8}  argument"]
         for pid, p in doc["properties"].items():
             cutoff = "-" if p["cutoff"] is None else str(p["cutoff"])
@@ -59,8 +60,12 @@ class ProofResult(Study):
                          f"{p['argument']}")
             if p["trace"]:
                 lines.append(f"{'':<12} counterexample from a patch of n = {p['n']}: {report_dir}/{p['trace']}")
+            if p["parts"]:
+                lines.append(f"{'':<12} half-planes: " + "; ".join(f"{k} {s}" for k, s in p["parts"].items()))
             if p["reason"]:
                 lines.append(f"{'':<12} {p['reason']}")
+        lines += ["", "Proof graph (a proven claim <= the claims its argument uses):"]
+        lines += [f"  {edge}" for edge in proof_graph(doc)]
         lines += ["", doc["summary_line"]]
         return "\n".join(lines)
 
@@ -76,7 +81,7 @@ class ProofResult(Study):
                  else escape(p["reason"] or p["argument"]))
                 for pid, p in d["properties"].items()]
         return html_result(verdict, f"algorithm {d['algorithm']!r}, {d['scheduler']}, {d['agreement']}, every n "
-                            "by cutoff arguments (bounded: no local argument)",
+                            "by cutoff arguments and chains (bounded: no argument applies)",
                             ("property", "claim", "every n", "cutoff", "patches", "counterexample or argument"),
                             rows, d["summary_line"], "proven" if verdict == "proven where local" else None)
 
@@ -87,12 +92,15 @@ def _proof_document(table: RuleTable, verdicts: dict, scheduler: str, agreement:
     the report directory."""
     from ..properties.catalog import PROPERTIES
     from ..studies.locality import every_n_line
-    claims = {p.id: p.lemma for p in PROPERTIES} | {"P3-deadlock": "Theorem 2", "P3-gathered": "Theorem 2"}
+    claims = {p.id: p.lemma for p in PROPERTIES} | dict.fromkeys(("P3-deadlock", "P3-gathered", "P3-livelock"),
+                                                                  "Theorem 2")
     properties = {}
     for pid, v in verdicts.items():
         properties[pid] = {"status": v.status, "claim": claims[pid], "cutoff": v.cutoff, "patches": v.patches,
                            "trace": f"prove/{pid}-n{v.trace['n']}.json" if v.trace else None,
-                           "n": v.trace["n"] if v.trace else None, "argument": v.argument, "reason": v.reason}
+                           "n": v.trace["n"] if v.trace else None, "argument": v.argument, "reason": v.reason,
+                           "premises": list(v.premises) if v.status == "proven" else [],
+                           "parts": v.parts, "bound": v.bound}
     return {"algorithm": table.name, "scheduler": scheduler, "agreement": agreement,
             "multiplicity": multiplicity, "properties": properties,
             "summary_line": every_n_line({pid: v.status for pid, v in verdicts.items()})}
@@ -100,9 +108,10 @@ def _proof_document(table: RuleTable, verdicts: dict, scheduler: str, agreement:
 
 def prove(table="paper", *, scheduler: str = "ssync", agreement: str = "one-axis",
           multiplicity: bool = False) -> ProofResult:
-    """The properties whose violations are local, for every n (``verify prove``): each
-    property's cutoff, its patches, and ``proven``, ``violated`` (a replayed
-    counterexample from a patch), ``inconclusive`` or ``bounded`` (:mod:`verifier.studies.locality`).
+    """Every property for every n (``verify prove``): each property's cutoff, its patches,
+    and ``proven``, ``violated`` (a replayed counterexample from a patch), ``inconclusive``
+    or ``bounded`` (:mod:`verifier.studies.locality`); the claims argued by chains (P2 by
+    half-planes, P3's livelock half by a potential, P4's bound) list their premises.
 
     Parameters
     ----------
@@ -121,8 +130,8 @@ def prove(table="paper", *, scheduler: str = "ssync", agreement: str = "one-axis
     --------
     >>> import verifier
     >>> proof = verifier.prove("paper")
-    >>> proof.statuses["L2"], proof.statuses["P3"]
-    ('proven', 'bounded')
+    >>> proof.statuses["L2"], proof.statuses["P3"], proof.statuses["P5"]
+    ('proven', 'proven', 'bounded')
     >>> verifier.prove("paper", agreement="direction-only").traces["P1e"].n
     4
     """

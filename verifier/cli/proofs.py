@@ -1,4 +1,4 @@
-"""verify prove: the properties that cutoff arguments settle for every n (:mod:`verifier.studies.locality`)."""
+"""verify prove: the claims that cutoff arguments and chains settle for every n (:mod:`verifier.studies.locality`)."""
 
 from __future__ import annotations
 
@@ -25,8 +25,9 @@ def cmd_prove(args) -> int:
 
 def prove_parser() -> Parser:
     p = Parser(prog="verify prove", description="Prove for every n the properties whose violation is "
-                "local: check every patch up to each property's cutoff (exit 1 if a patch is a "
-                "counterexample, 0 otherwise: read each status).")
+                "local, by checking every patch up to each property's cutoff, and P2, P3 and P4's bound "
+                "by chains of them, each with its premises (exit 1 if a patch is a counterexample, 0 "
+                "otherwise: read each status).")
     algorithm_option(p)
     # Not async: a robot may move on a stale view, so no violation is local (verifier.prove refuses it).
     scheduler_option(p, ("ssync", "fsync"))

@@ -4,7 +4,7 @@ place that implements it.
 A property is checked in up to five places, on purpose: the python engine's predicate (the
 readable oracle), its ASYNC twin (a Look or a Move instead of a round), the compiled
 engine's state flag or kernel, :mod:`verifier.traces.replay`'s independent re-check of a
-trace, and the cutoff argument of ``verify prove`` (or why there is none). A row's
+trace, and the argument of ``verify prove`` (a cutoff argument or a chain, or why there is none). A row's
 :class:`Checks` names them, so adding a property touches a known list of places, and
 tests/test_catalog.py asserts that every name exists and that each replay check has a branch
 for the property. The names are strings so that the catalog imports none of them: it sits
@@ -64,7 +64,7 @@ PROPERTIES = (
     Property("P2", "Lemma 7", "every robot stays inside the bounding polygon",
              Checks(python=("verifier.properties.polygon.leaves_polygon",), asynchronous=(),
                     compiled=("verifier.engine.extremes.reachable_extremes",), replay=_BOTH_REPLAYS,
-                    prove=(_BOUNDED.format("P2"),))),
+                    prove=("verifier.studies.locality.HALF_PLANES", "verifier.studies.locality.polygon_verdict"))),
     Property("P3", "Theorem 2", "no deadlock, no fair livelock, gathered stays gathered",
              Checks(python=(_LOCAL + "deadlocked", _LOCAL + "gathered_moves",
                             "verifier.properties.livelock.fair_cycle"),
@@ -72,12 +72,13 @@ PROPERTIES = (
                     compiled=(_ROUNDS + "DEADLOCK", _ROUNDS + "GATHERED_MOVES", "verifier.engine.scc.tarjan"),
                     replay=_BOTH_REPLAYS,
                     prove=(_ARGUMENT.format("P3-deadlock"), _ARGUMENT.format("P3-gathered"),
-                           _BOUNDED.format("P3")))),
+                           "verifier.studies.locality.POTENTIALS[sum-h]", "verifier.studies.locality.livelock_verdict"))),
     Property("P4", "Theorems 3-4", "worst-case epochs <= 5/2 (n+1)",
              Checks(python=("verifier.models.epochs.worst_epochs",),
                     asynchronous=("verifier.models.async_epochs.worst_async_epochs",),
                     compiled=("verifier.engine.values.epoch_values", "verifier.engine.values.fsync_rounds"),
-                    replay=_BOTH_REPLAYS, prove=(_BOUNDED.format("P4"),))),
+                    replay=_BOTH_REPLAYS, prove=("verifier.studies.locality.EPOCH_CHAIN",
+                                                 "verifier.studies.locality.epoch_verdict"))),
     Property("P5", "Gupta & Kulkarni", "every schedule that gathers gathers on the same vertex",
              Checks(python=("verifier.properties.gathering_point.gathering_pair",), asynchronous=(),
                     compiled=("verifier.engine.gathering.reachable_point_counts",),

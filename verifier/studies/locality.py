@@ -577,8 +577,8 @@ class Potential(NamedTuple):
 
 POTENTIALS = (
     Potential("sum-h", ("L2", "P2"),
-              "Σh: no move goes up (L2), so every non-stuttering round lowers it by at least 1; it is "
-              "bounded below in the polygon (P2): finitely many moves, no cycle of moves"),
+              "the sum of the robots' h: no move goes up (L2), so every non-stuttering round lowers it by "
+              "at least 1, and it is bounded below in the polygon (P2): finitely many moves, no cycle"),
 )
 
 
@@ -613,7 +613,7 @@ def epoch_verdict(verdicts: dict[str, Verdict]) -> Verdict:
     ``5/2 (n + 1)``, else bounded."""
     missing = [p for p in EPOCH_CHAIN if verdicts[p].status != "proven"]
     text = ("H_t drops a layer per epoch before gathering (P1, L2), a non-gathered swarm stays above the "
-            "polygon's lowest vertex (P2), and height range + width <= 2(n-1) for a connected start: "
+            "polygon's lowest vertex (P2), and a connected start has height range + width <= 2(n-1): "
             "worst-case epochs <= 2(n-1)")
     if missing:
         return Verdict("P4", "bounded", text, reason="premises not proven: " + ", ".join(missing))
