@@ -8,7 +8,7 @@ from html import escape
 
 from .html import html_table, page, status_span, trace_section
 
-__all__ = ["prove_html", "proof_graph"]
+__all__ = ["proof_graph", "prove_html"]
 
 
 def proof_graph(doc: dict) -> list[str]:

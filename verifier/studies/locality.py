@@ -528,12 +528,22 @@ def _crossings(ssync, plane: HalfPlane) -> tuple[int, list[Patch]]:
     return checked, list(failing.values())
 
 
-def _escapes(model, patch: Patch):
-    """P2 on a patch's first round: a robot ends outside the patch's own polygon."""
+def _bound(plane: HalfPlane, cells) -> int:
+    """``β`` of a half-plane for an initial configuration's cells: ``a·c + b·h`` at the
+    extremes the polygon uses (``c_min`` or ``c_max`` by the sign of ``a``, ``h_min`` or
+    ``h_max`` by that of ``b``)."""
+    a, b = plane.weights
+    poly = bounding_polygon(cells)
+    return a * (poly.c_min if a > 0 else poly.c_max) + b * (poly.h_min if b > 0 else poly.h_max)
+
+
+def _escapes(model, patch: Patch, plane: HalfPlane):
+    """P2 on a patch's first round: a robot ends beyond the half-plane's side of the patch's
+    own polygon (so outside the polygon)."""
     groups = list(patch.groups)
     action = _round(model, patch)
-    poly = bounding_polygon(g[:2] for g in groups)
-    if all(poly.contains(cell) for cell in vertices(model.after(groups, model.moves(groups), action))):
+    beta, (a, b) = _bound(plane, [g[:2] for g in groups]), plane.weights
+    if all(a * c + b * h >= beta for c, h in vertices(model.after(groups, model.moves(groups), action))):
         return None
     return "escape", _ESCAPE, action
 
@@ -546,7 +556,8 @@ def polygon_verdict(ssync, model) -> Verdict:
         count, failing = _crossings(ssync, plane)
         checked += count
         failures += len(failing)
-        hit = next(((p, e) for p in sorted(failing, key=lambda p: p.robots) if (e := _escapes(model, p))), None)
+        hit = next(((p, e) for p in sorted(failing, key=lambda p: p.robots) if (e := _escapes(model, p, plane))),
+                   None)
         parts[plane.id] = "violated" if hit else "inconclusive" if failing else "proven"
         if hit and shown is None:
             shown = hit
@@ -558,8 +569,8 @@ def polygon_verdict(ssync, model) -> Verdict:
         verdict.status, verdict.trace = "violated", _trace(model, patch, "P2", kind, text, action)
     elif failures:
         verdict.status = "inconclusive"
-        verdict.reason = (f"{failures} views move across a side they see empty, but no patch leaves its "
-                          f"own polygon under {model.scheduler}: "
+        verdict.reason = (f"{failures} views (in a frame) move across a side they see empty, but no patch "
+                          f"leaves its own polygon across that side under {model.scheduler}: "
                           + ", ".join(pid for pid, s in parts.items() if s != "proven") + " not proven")
     return verdict
 
