@@ -528,3 +528,173 @@ def reference_async_first_violations(table, max_robots, agreement="one-axis", mu
             if first[p] is None:
                 first[p] = n
     return first
+
+
+# ---------------------------------------------------------------- ASYNC with a non-atomic Look
+#
+# The naive camera (docs/spec.md §5 --look): labelled robots; a robot's status is "idle",
+# ("pending", move) or ("reading", six entries None/0/1 in its own frame's order N..NW);
+# every read is one event. It shares nothing with verifier.models.camera but the grid's
+# constants: readings are kept in the robot's frame here, in global directions there.
+
+CAMERA_PROPERTIES = ASYNC_PROPERTIES
+
+IDLE_STATUS = "idle"
+
+
+def camera_next_cells(status, look):
+    """The local directions a robot may read next: any unread one (interval), the next of
+    the order (sweep)."""
+    reading = status[1] if status != IDLE_STATUS else (None,) * 6
+    if look == "interval":
+        return [d for d in range(6) if reading[d] is None]
+    order = [("N", "NE", "SE", "S", "SW", "NW").index(x) for x in look[len("sweep:"):].split(",")]
+    return [order[sum(v is not None for v in reading)]]
+
+
+def camera_events(table, pos, frames, status, look):
+    """Every event: (kind, robot, move or None, positions after, statuses after)."""
+    from verifier.world.grid import FRAMES
+    out = []
+    occupied = set(pos)
+    for r in range(len(pos)):
+        s = status[r]
+        if s != IDLE_STATUS and s[0] == "pending":
+            m = s[1]
+            dc, dh = OFFSETS[m]
+            new = pos[:r] + ((pos[r][0] + dc, pos[r][1] + dh),) + pos[r + 1:]
+            out.append(("move", r, m, new, status[:r] + (IDLE_STATUS,) + status[r + 1:]))
+            continue
+        reading = s[1] if s != IDLE_STATUS else (None,) * 6
+        for d in camera_next_cells(s, look):
+            g = FRAMES[frames[r]][d]
+            value = int((pos[r][0] + OFFSETS[g][0], pos[r][1] + OFFSETS[g][1]) in occupied)
+            got = reading[:d] + (value,) + reading[d + 1:]
+            m = None
+            if None in got:
+                new_s = ("reading", got)
+            else:
+                m = frame_move(frames[r], table.moves[sum(v << i for i, v in enumerate(got))])
+                new_s = IDLE_STATUS if m == STAY else ("pending", m)
+            out.append(("read", r, m, pos, status[:r] + (new_s,) + status[r + 1:]))
+    return out
+
+
+def camera_gathered(pos, status):
+    return len(set(pos)) == 1 and all(s == IDLE_STATUS for s in status)
+
+
+def camera_leaves_polygon(table, positions, frames, look):
+    start = (tuple(positions), (IDLE_STATUS,) * len(positions))
+    seen, todo = {start}, [start]
+    while todo:
+        pos, status = todo.pop()
+        if not all(inside_polygon(positions, p) for p in pos):
+            return True
+        if not connected(pos):
+            continue
+        for _, _, _, new, new_status in camera_events(table, pos, frames, status, look):
+            if (new, new_status) not in seen:
+                seen.add((new, new_status))
+                todo.append((new, new_status))
+    return False
+
+
+def camera_scattered_gathering(table, initials, n, look):
+    undecided = False
+    for positions, frames in initials:
+        def successors(node):
+            pos, status = node
+            return [(new, s) for _, _, _, new, s in camera_events(table, pos, frames, status, look)]
+
+        points = gathering_points((tuple(positions), (IDLE_STATUS,) * n), successors,
+                                  lambda node: camera_gathered(*node), n)
+        if points is None:
+            undecided = True
+        elif len(points) > 1:
+            return True
+    return UNDECIDED if undecided else False
+
+
+def camera_fair_livelock(table, starts, frames, n, look):
+    """A reachable cycle of non-gathered connected states on which somebody moves and every
+    robot completes a cycle (a Move, or a Look that ends with stay)."""
+    full = frozenset(range(n))
+    g = nx.DiGraph()
+    todo = [(s, (IDLE_STATUS,) * n, frozenset()) for s in starts]
+    seen = set(todo)
+    while todo:
+        node = todo.pop()
+        pos, status, done = node
+        if not connected(pos) or camera_gathered(pos, status):
+            continue
+        for kind, r, m, new, new_status in camera_events(table, pos, frames, status, look):
+            acc = done | {r} if kind == "move" or m == STAY else done
+            boundary = acc == full
+            nxt = (normal(new), new_status, frozenset() if boundary else acc)
+            g.add_edge(node, nxt, boundary=boundary, moved=kind == "move")
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    for comp in nx.strongly_connected_components(g):
+        inner = [d for u, v, d in g.subgraph(comp).edges(data=True)]
+        live = all(connected(u[0]) and not camera_gathered(u[0], u[1]) for u in comp)
+        if live and any(d["boundary"] for d in inner) and any(d["moved"] for d in inner):
+            return True
+    return False
+
+
+def reference_camera_first_violations(table, max_robots, look, agreement="one-axis"):
+    """For each property that applies under ASYNC with a non-atomic Look, the first n at
+    which it fails, or None. Every frame of the agreement level is assigned (a sweep tells
+    chiralities apart even when the table does not)."""
+    frame_set = AGREEMENT_FRAMES[agreement]
+    if look == "interval" and frame_invariant(table, agreement):
+        frame_set = ("identity",)
+    first = dict.fromkeys(CAMERA_PROPERTIES)
+    for n in range(1, max_robots + 1):
+        bad = set()
+        initials = list(initial_configurations(n, False, frame_set))
+        seen, todo = set(), []
+        for positions, frames in initials:
+            key = (normal(positions), (IDLE_STATUS,) * n, frames)
+            if key not in seen:
+                seen.add(key)
+                todo.append(key)
+        while todo:
+            pos, status, frames = todo.pop()
+            if not connected(pos):
+                bad.add("P1")
+                continue
+            events = camera_events(table, pos, frames, status, look)
+            views_stay = all(robot_move(table, pos, frames, r) == STAY for r in range(n))
+            if camera_gathered(pos, status):
+                if not views_stay:
+                    bad.add("P3")
+            elif all(s == IDLE_STATUS for s in status) and views_stay:
+                bad.add("P3")
+            for kind, r, m, new, new_status in events:
+                if kind == "move":
+                    bad |= async_move_violations(table, pos, frames, r, m, new)
+                key = (normal(new), new_status, frames)
+                if key not in seen:
+                    seen.add(key)
+                    todo.append(key)
+        if any(camera_leaves_polygon(table, p, f, look) for p, f in initials):
+            bad.add("P2")
+        if first["P5"] is None:
+            verdict = camera_scattered_gathering(table, initials, n, look)
+            if verdict == UNDECIDED:
+                first["P5"] = UNDECIDED
+            elif verdict:
+                bad.add("P5")
+        if "P3" not in bad and first["P3"] is None:
+            by_frames = {}
+            for positions, frames in initials:
+                by_frames.setdefault(frames, []).append(normal(positions))
+            if any(camera_fair_livelock(table, starts, frames, n, look) for frames, starts in by_frames.items()):
+                bad.add("P3")
+        for p in bad:
+            if first[p] is None:
+                first[p] = n
+    return first

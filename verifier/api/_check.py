@@ -12,7 +12,7 @@ from typing import Callable, Iterable, NamedTuple
 
 from ..errors import InputError
 from ..world.rules import RuleTable
-from ._shared import check_model, checked_properties, one_of
+from ._shared import check_look, check_model, checked_properties, one_of
 from ._trace import Trace
 
 
@@ -184,7 +184,7 @@ def check(table="paper", *, max_robots: int, scheduler: str = "ssync", agreement
           multiplicity: bool = False, properties: Iterable[str] | None = None, engine: str | None = None,
           jobs: int | None = None, symmetry: bool = True, max_states: int | None = None,
           max_memory: int | None = None, batch_size: int | None = None, checkpoint: str | Path | None = None,
-          cluster=None, progress: Callable[[int, int, int], None] | None = None) -> Result:
+          cluster=None, progress: Callable[[int, int, int], None] | None = None, look: str = "atomic") -> Result:
     """Check a rule table for every connected swarm of n = 1..``max_robots`` robots under
     every schedule (``verify --max-robots N``).
 
@@ -220,6 +220,11 @@ def check(table="paper", *, max_robots: int, scheduler: str = "ssync", agreement
         Explore on dask.distributed workers (``verify --cluster``).
     progress : callable, optional
         Called as ``progress(n, batches done, batches)``.
+    look : {"atomic", "interval", "sweep:ORDER"}
+        ASYNC's Look (docs/spec.md §5): one instant (default), six reads in any order
+        within an interval, or six reads in the fixed ``ORDER`` of the robot's own frame
+        (e.g. ``sweep:N,NE,SE,S,SW,NW``). Only ``atomic`` under SSYNC and FSYNC; the
+        compiled engine has ``atomic`` only.
 
     Returns
     -------
@@ -248,7 +253,10 @@ def check(table="paper", *, max_robots: int, scheduler: str = "ssync", agreement
     rules = RuleTable.resolve(table)
     check_model(scheduler, agreement)
     one_of("engine", engine or "auto", ("auto", *ENGINES))
+    look = check_look(look, scheduler, engine or "auto")
     engine = resolve_engine(engine or "auto", max_robots, cluster)
+    if look != "atomic":
+        engine = "python"
     checked = checked_properties(properties)
     if max_robots < 1:
         raise ValueError(f"max_robots must be at least 1, not {max_robots}")
@@ -260,7 +268,7 @@ def check(table="paper", *, max_robots: int, scheduler: str = "ssync", agreement
         return Result(run(rules, max_robots=max_robots, scheduler=scheduler, agreement=agreement,
                           multiplicity=multiplicity, properties=checked, symmetry=symmetry,
                           max_states=max_states, max_memory=max_memory, jobs=jobs, batch_size=batch_size,
-                          engine=engine, checkpoint=checkpoint, cluster=client, progress=progress))
+                          engine=engine, checkpoint=checkpoint, cluster=client, progress=progress, look=look))
 
 
 # ------------------------------------------------------------------ studies

@@ -6,7 +6,7 @@ import copy
 from html import escape
 from typing import Iterable
 
-__all__ = ["one_of", "checked_properties", "check_model", "COLOURS", "AMBER", "html_result", "coloured", "Study"]
+__all__ = ["one_of", "checked_properties", "check_model", "check_look", "COLOURS", "AMBER", "html_result", "coloured", "Study"]
 
 
 def one_of(what: str, value, known) -> None:
@@ -32,6 +32,22 @@ def check_model(scheduler: str, agreement: str) -> None:
     from ..world.grid import AGREEMENT_FRAMES
     one_of("scheduler", scheduler, tuple(MODELS))
     one_of("agreement", agreement, tuple(AGREEMENT_FRAMES))
+
+
+def check_look(look: str, scheduler: str, engine: str) -> str:
+    """``look``'s canonical spelling (:func:`verifier.models.camera.parse_look`); InputError
+    (exit 2) for a non-atomic Look outside ASYNC or on the compiled engine, ValueError for
+    an unknown one."""
+    from ..errors import InputError
+    from ..models.camera import parse_look
+    look = parse_look(look)
+    if look != "atomic" and scheduler != "async":
+        raise InputError(f"verify: --look {look} needs --scheduler async (a Look that takes time is an "
+                         f"ASYNC notion; {scheduler} Looks at one configuration)")
+    if look != "atomic" and engine == "compiled":
+        raise InputError(f"verify: the compiled engine has the atomic Look only; use --engine python "
+                         f"(or auto) for --look {look}")
+    return look
 
 
 #: The colour of a verdict in notebook HTML (:meth:`Result._repr_html_` and the studies').

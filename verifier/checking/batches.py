@@ -147,8 +147,10 @@ class Checkpoint:
         # "digests": records of batches now carry their states' digests (older ones did not).
         # The table as a plain tuple (name and every move): its own repr only summarises it.
         exact = replace(spec, table=tuple(spec.table))
+        # A non-atomic Look is part of the key (RunSpec's repr leaves the default out).
+        look = () if spec.look == "atomic" else (spec.look,)
         self.store = CheckpointStore(directory, repr((exact, multiplicity, tuple(properties), batch_size,
-                                                      "digests")), "batch_record")
+                                                      "digests") + look), "batch_record")
 
     def load(self, n: int, i: int, initial: int | None = None) -> BatchResult | None:
         """Batch ``i`` of ``n`` if saved (of ``initial`` configurations, when given); None if not.

@@ -65,6 +65,8 @@ class RunResult:
     cluster_stats: dict[int, list[dict]] = field(default_factory=dict)
     #: When the run started (UTC, docs/spec.md §11; a timing field).
     started_utc: str = ""
+    #: ASYNC's Look model (docs/spec.md §5).
+    look: str = "atomic"
 
     @property
     def finished_n(self) -> int:
@@ -88,7 +90,7 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
         stop_at_first: bool = False, stop_when_settled: bool = False, engine: str = "compiled",
         max_states: int | None = None, max_memory: int | None = None,
         jobs: int = 1, batch_size: int | None = None, checkpoint=None, cluster=None,
-        progress=None) -> RunResult:
+        progress=None, look: str = "atomic") -> RunResult:
     """Check ``table`` for every n up to ``max_robots`` under ``scheduler`` (docs/spec.md §5).
 
     The compiled engine explores each n as one graph, with ``jobs`` threads or, given
@@ -99,23 +101,27 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
     :data:`BATCH_SIZE`), in ``jobs`` processes or as tasks on ``cluster``. With
     ``checkpoint`` (a directory) finished batches are saved and a rerun of the same
     command resumes from them. ``progress(n, batches done, batches)`` is called as
-    batches finish.
+    batches finish. ``look`` is ASYNC's Look model (docs/spec.md §5; only ``atomic`` under
+    the other schedulers).
     """
     if engine not in ENGINES:
         raise ValueError(f"unknown engine {engine!r}")
-    model = MODELS[scheduler](table, agreement, symmetry)
+    if look != "atomic" and scheduler != "async":
+        raise ValueError(f"look {look!r} needs the async scheduler")
     if scheduler == "async":
         engine = "python"
+    probe = RunSpec(table, scheduler, agreement, symmetry, False, Limits(), engine, multiplicity, look)
+    model = probe.model()
     one_graph = engine == "compiled" and batch_size is None
     batch_size = batch_size or BATCH_SIZE
     spec = RunSpec(table, scheduler, agreement, symmetry,
                    "P4" in properties and "P4" not in model.not_applicable, Limits(max_states, max_memory),
-                   engine, multiplicity)
+                   engine, multiplicity, look)
     store = Checkpoint(checkpoint, spec, multiplicity, properties, None if one_graph else batch_size) \
         if checkpoint else None
     result = RunResult(table, model.scheduler, agreement, multiplicity, max_robots, tuple(properties),
                        mirror_reduced=model.mirror, frames_explicit=model.frames_explicit,
-                       not_applicable=dict(model.not_applicable), started_utc=started_now())
+                       not_applicable=dict(model.not_applicable), started_utc=started_now(), look=look)
     searcher = None
     if one_graph and cluster is not None:
         from .cluster import ClusterSearch

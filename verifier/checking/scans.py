@@ -58,7 +58,8 @@ class Finder:
     def record(self, prop, kind, description, start: Swarm, rounds, loop_back_to=None, other=None):
         doc = build_trace(prop=BY_ID[prop], kind=kind, description=description, table=self.model.table,
                           scheduler=self.model.scheduler, agreement=self.model.agreement,
-                          start=start, rounds=rounds, loop_back_to=loop_back_to, other=other)
+                          start=start, rounds=rounds, loop_back_to=loop_back_to, other=other,
+                          look=getattr(self.model, "look", "atomic"))
         try:
             replay(doc)
         except ReplayError as exc:

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..explore import Limits
 from ..models.asynchronous import AsyncModel
+from ..models.camera import CameraModel
 from ..models.fsync import FsyncModel
 from ..models.ssync import SsyncModel
 from ..world.rules import RuleTable
@@ -40,8 +41,13 @@ class RunSpec:
     limits: Limits
     engine: str = "python"
     multiplicity: bool = False
+    #: ASYNC's Look model (docs/spec.md §5): ``atomic``, ``interval`` or ``sweep:ORDER``.
+    #: Left out of the repr when atomic, so that checkpoints of atomic runs keep their keys.
+    look: str = field(default="atomic", repr=False)
 
     def model(self):
+        if self.look != "atomic":
+            return CameraModel(self.table, self.agreement, self.symmetry, self.look)
         return MODELS[self.scheduler](self.table, self.agreement, self.symmetry)
 
 

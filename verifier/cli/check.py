@@ -41,7 +41,7 @@ def cmd_check(args) -> int:
                        agreement=args.agreement, multiplicity=args.multiplicity, properties=args.properties,
                        symmetry=not args.no_symmetry, max_states=args.max_states, max_memory=args.max_memory,
                        jobs=args.jobs, batch_size=args.batch_size, engine=args.engine,
-                       checkpoint=args.checkpoint, cluster=args.cluster, progress=update)
+                       checkpoint=args.checkpoint, cluster=args.cluster, progress=update, look=args.look)
     doc = result.write_reports(args.report_dir, force=args.force)
     if args.json:
         print(json.dumps(doc, indent=2))
@@ -65,7 +65,7 @@ def check_parser() -> Parser:
                    "compiled (numba kernels), python (the readable reference path), or auto: python "
                    f"up to {AUTO_PYTHON_UP_TO} robots without --cluster (shorter than the compiled "
                    "engine's start), compiled beyond; the reports are the same; ASYNC always runs on "
-                   "the python engine", engines=("auto", *ENGINES))
+                   "the python engine", engines=("auto", *ENGINES), look=True)
     report_options(p, "index.html, summary.json, summary.md, traces/ and the epoch plots")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     p.add_argument("--quiet", action="store_true", help="print only the summary line")

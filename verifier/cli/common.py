@@ -13,6 +13,7 @@ from tqdm import tqdm
 
 from ..checking.batches import ENGINES, MODELS
 from ..errors import InputError
+from ..models.camera import parse_look
 from ..properties.catalog import PROPERTY_IDS
 from ..reports.folder import MANIFEST, ReportFolder, check_folder_name
 from ..studies.promela import parse_configuration
@@ -198,12 +199,19 @@ def robots_of(prog: str, text: str) -> list[tuple[int, int]]:
     return robots
 
 
+def _look(text: str) -> str:
+    try:
+        return parse_look(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def model_options(p, properties_help: str, engine_help: str, algorithm: bool = True,
-                   engines=("compiled", *[e for e in ENGINES if e != "compiled"])):
+                   engines=("compiled", *[e for e in ENGINES if e != "compiled"]), look: bool = False):
     """The options that say what is checked: robots, algorithm (unless not ``algorithm``:
     ``verify synthesize`` searches a family instead), scheduler, agreement, multiplicity,
     properties, engine (``verify``, ``verify mutants`` and ``verify synthesize``): ``engines``
-    are the choices, the first the default."""
+    are the choices, the first the default; with ``look``, ASYNC's ``--look`` too."""
     p.add_argument("--max-robots", type=robot_count, required=True, metavar="N",
                    help="check every swarm of n = 1..N robots")
     if algorithm:
@@ -215,6 +223,12 @@ def model_options(p, properties_help: str, engine_help: str, algorithm: bool = T
     p.add_argument("--properties", type=_property_list, default=PROPERTY_IDS, metavar="P1,P2,...",
                    help=properties_help)
     p.add_argument("--engine", default=engines[0], choices=engines, help=engine_help)
+    if look:
+        p.add_argument("--look", type=_look, default="atomic", metavar="atomic|interval|sweep:ORDER",
+                       help="with --scheduler async, how a robot Looks (docs/spec.md §5): atomic (one "
+                            "instant), interval (six reads in any order, others acting in between) or "
+                            "sweep:ORDER (six reads in ORDER of the robot's own frame, a mirrored robot "
+                            "sweeping the mirror order, e.g. sweep:N,NE,SE,S,SW,NW); python engine only")
 
 
 def publish(study, args, page: str) -> None:

@@ -57,6 +57,8 @@ def summary_document(result: RunResult) -> dict:
         "algorithm": result.table.name,
         "table": table_document(result.table),
         "scheduler": result.scheduler,
+        # Only a non-atomic Look is named: an atomic run's summary stays as it was.
+        **({} if result.look == "atomic" else {"look": result.look}),
         "agreement": result.agreement,
         "multiplicity": result.multiplicity,
         "max_robots": result.max_robots,
@@ -127,7 +129,8 @@ def _property_table_rows(doc: dict) -> list[tuple]:
 
 def _setting(result: RunResult) -> str:
     robots = "with multiplicity" if result.multiplicity else "on distinct vertices"
-    return (f"algorithm {result.table.name!r}, scheduler {result.scheduler}, agreement {result.agreement}, "
+    look = "" if result.look == "atomic" else f" with look {result.look}"
+    return (f"algorithm {result.table.name!r}, scheduler {result.scheduler}{look}, agreement {result.agreement}, "
             f"initial robots {robots}, n = 1..{result.max_robots}")
 
 

@@ -13,11 +13,11 @@ from __future__ import annotations
 from collections import Counter
 
 from ..world.configuration import FRAME_NAMES
-from ..world.grid import MOVE_NAMES, OFFSETS, STAY, frame_move, frame_view
+from ..world.grid import FRAMES, MOVE_NAMES, OFFSETS, STAY, frame_move, frame_view
 from ..world.picture import grid_lines
 from ..world.rules import RuleTable, table_document
 
-__all__ = ["Swarm", "AsyncSwarm", "build_trace", "trace_text", "load_trace", "ReplayError", "FORMAT",
+__all__ = ["Swarm", "AsyncSwarm", "CameraSwarm", "build_trace", "trace_text", "load_trace", "ReplayError", "FORMAT",
            "epoch_numbers", "event_epochs", "swarm_of_state", "pick_robots", "schedules"]
 
 FORMAT = "verifier-trace/1"
@@ -108,6 +108,77 @@ class AsyncSwarm(Swarm):
                  "count": k} for (p, f, m), k in sorted(counts.items(), key=order)]
 
 
+class CameraSwarm(AsyncSwarm):
+    """Labelled robots under ASYNC with a non-atomic Look (:mod:`verifier.models.camera`):
+    each also has its partial reading, ``read[r]`` (the global directions read so far in
+    its Look, a 6-bit mask; 0 when not looking) and ``values[r]`` (what it read there)."""
+
+    def __init__(self, positions, frames, pending=None, read=None, values=None):
+        super().__init__(positions, frames, pending)
+        self.read = list(read) if read is not None else [0] * len(self.positions)
+        self.values = list(values) if values is not None else [0] * len(self.positions)
+
+    @classmethod
+    def of_state(cls, state, frame_shift: int) -> "CameraSwarm":
+        """Label the robots of an initial state (every robot idle) group by group."""
+        return swarm_of_state(state, frame_shift, cls)
+
+    def copy(self) -> "CameraSwarm":
+        return CameraSwarm(self.positions, self.frames, self.pending, self.read, self.values)
+
+    def codes(self, frame_shift: int, pending_flag: int) -> list[int]:
+        """Each robot's code in the camera model's encoding (its module docstring)."""
+        out = []
+        for f, p, done, v in zip(self.frames, self.pending, self.read, self.values):
+            status = pending_flag | p if p is not None else (done << 6 | v if done else 0)
+            out.append(f << frame_shift | status)
+        return out
+
+    def event(self, table: RuleTable, kind: str, r: int, cell: int | None = None):
+        """A Move (performs the recorded move), or a read of global direction ``cell``;
+        returns ``(value read, move)``: the move is the one performed, the one computed
+        by the read that ends a Look, or None."""
+        if kind == "move":
+            return None, super().event(table, "move", r)
+        if kind != "read":
+            raise ReplayError(f"unknown event {kind!r} under a non-atomic Look")
+        if self.pending[r] is not None:
+            raise ReplayError(f"robot {r} reads while it has a recorded move")
+        if self.read[r] >> cell & 1:
+            raise ReplayError(f"robot {r} reads {MOVE_NAMES[cell]} twice in one Look")
+        c, h = self.positions[r]
+        seen = (c + OFFSETS[cell][0], h + OFFSETS[cell][1]) in self.occupied()
+        self.read[r] |= 1 << cell
+        self.values[r] |= seen << cell
+        if self.read[r] != 63:
+            return seen, None
+        frame = FRAME_NAMES[self.frames[r]]
+        move = frame_move(frame, table.moves[frame_view(frame, self.values[r])])
+        self.read[r] = self.values[r] = 0
+        if move != STAY:
+            self.pending[r] = move
+        return seen, move
+
+    def reading(self, r: int) -> str | None:
+        """Robot ``r``'s partial reading in its own frame, N, NE, SE, S, SW, NW: ``1``
+        occupied, ``0`` empty, ``?`` not read yet; None when it is not looking."""
+        if not self.read[r]:
+            return None
+        perm = FRAMES[FRAME_NAMES[self.frames[r]]]
+        return "".join("?" if not self.read[r] >> perm[d] & 1 else "1" if self.values[r] >> perm[d] & 1 else "0"
+                       for d in range(6))
+
+    def gathered(self) -> bool:
+        return super().gathered() and not any(self.read)
+
+    def groups(self) -> list[dict]:
+        counts = Counter((p, f, m, self.reading(r))
+                         for r, (p, f, m) in enumerate(zip(self.positions, self.frames, self.pending)))
+        order = lambda x: (-x[0][0][1], x[0][0][0], x[0][1], -1 if x[0][2] is None else x[0][2], x[0][3] or "")
+        return [{"vertex": list(p), "frame": FRAME_NAMES[f], "pending": None if m is None else MOVE_NAMES[m],
+                 "reading": reading, "count": k} for (p, f, m, reading), k in sorted(counts.items(), key=order)]
+
+
 def swarm_of_state(state, frame_shift: int = 0, kind=Swarm) -> Swarm:
     """Label the robots of a state group by group, in the state's own coordinates.
 
@@ -132,16 +203,18 @@ def pick_robots(swarm: Swarm, vertex, frame: int, count: int, taken: set) -> lis
 
 def build_trace(*, prop, kind: str, description: str, table: RuleTable, scheduler: str, agreement: str,
                 start: Swarm, rounds, loop_back_to: int | None = None, epochs: int | None = None,
-                other=None) -> dict:
+                other=None, look: str = "atomic") -> dict:
     """Run ``rounds`` (each a list of activated robot names) from ``start`` and record the trace.
 
     With ``epochs`` (a worst-case witness, P4) every step is marked with the
     epoch it belongs to (docs/spec.md §6) and the document claims that gathering happens
     in epoch ``epochs``. With ``other`` (P5: a second schedule from the same start)
     the document also holds ``other``'s steps and the vertices both schedules
-    gather on.
+    gather on. With a non-atomic ``look`` (ASYNC, :mod:`verifier.models.camera`) the events
+    are reads ``("read", robot, global direction)`` and Moves ``("move", robot)``, and the
+    document names the look.
     """
-    steps, swarm = _steps(table, scheduler, start, rounds, epochs is not None)
+    steps, swarm = _steps(table, scheduler, start, rounds, epochs is not None, look)
     doc = {
         "format": FORMAT,
         "property": prop.id,
@@ -149,6 +222,7 @@ def build_trace(*, prop, kind: str, description: str, table: RuleTable, schedule
         "kind": kind,
         "description": description,
         "scheduler": scheduler,
+        **({} if look == "atomic" else {"look": look}),
         "agreement": agreement,
         "algorithm": table_document(table),
         "n": len(start.positions),
@@ -161,18 +235,29 @@ def build_trace(*, prop, kind: str, description: str, table: RuleTable, schedule
     if epochs is not None:
         doc["epochs"] = epochs
     if other is not None:
-        other_steps, other_swarm = _steps(table, scheduler, start, other, False)
+        other_steps, other_swarm = _steps(table, scheduler, start, other, False, look)
         doc["other"] = {"steps": other_steps}
         doc["gathering_points"] = [list(swarm.positions[0]), list(other_swarm.positions[0])]
     return doc
 
 
-def _steps(table: RuleTable, scheduler: str, start: Swarm, rounds, with_epochs: bool):
+def _steps(table: RuleTable, scheduler: str, start: Swarm, rounds, with_epochs: bool, look: str = "atomic"):
     """The trace steps of ``rounds`` from ``start``, and the robots after the last one."""
     swarm = start.copy()
     steps, events = [], []
     epoch_of = epoch_numbers(rounds, len(start.positions)) if scheduler != "async" else []
     for k, activated in enumerate(rounds, 1):
+        if look != "atomic":
+            kind_of_event, r = activated[0], activated[1]
+            frame = FRAME_NAMES[swarm.frames[r]]
+            step = {"step": k, "event": kind_of_event, "robot": r, "vertex": list(swarm.positions[r]), "frame": frame}
+            seen, move = swarm.event(table, kind_of_event, r, activated[2] if kind_of_event == "read" else None)
+            if kind_of_event == "read":
+                # The cell as the robot names it, in its own frame (frames are involutions).
+                step.update(cell=MOVE_NAMES[FRAMES[frame][activated[2]]], value=seen)
+            steps.append({**step, "move": None if move is None else MOVE_NAMES[move],
+                          "configuration": swarm.groups()})
+            continue
         if scheduler == "async":
             kind_of_event, r = activated
             vertex, frame = list(swarm.positions[r]), FRAME_NAMES[swarm.frames[r]]

@@ -11,11 +11,11 @@ from collections import Counter
 
 from .. import schemas
 from ..world.configuration import FRAME_INDEX, FRAME_NAMES
-from ..world.grid import AGREEMENT_FRAMES, MOVE_NAMES, OFFSETS, STAY, S, frame_move
+from ..world.grid import AGREEMENT_FRAMES, FRAMES, MOVE_NAMES, OFFSETS, STAY, S, frame_move
 from ..world.rules import is_extreme, table_of
-from .document import AsyncSwarm, ReplayError, Swarm, epoch_numbers, event_epochs
+from .document import AsyncSwarm, CameraSwarm, ReplayError, Swarm, epoch_numbers, event_epochs
 
-__all__ = ["replay", "ReplayError", "round_violation", "event_violation", "replay_pair"]
+__all__ = ["replay", "ReplayError", "round_violation", "event_violation", "camera_violation", "replay_pair"]
 
 
 def _dist(a, b):
@@ -180,6 +180,9 @@ def replay(doc: dict, table=None, *, check_schema: bool = False) -> str:
         raise ReplayError("a robot has a frame its agreement level does not allow")
     if doc["property"] == "P5":
         return replay_pair(doc, table, positions, frames)
+    if doc["scheduler"] == "async" and doc.get("look", "atomic") != "atomic":
+        history, events = _reads(doc, table, CameraSwarm(positions, frames), doc["steps"])
+        return _confirmed(doc, camera_violation(doc, table, history, events), "events")
     if doc["scheduler"] == "async":
         return _replay_async(doc, table, AsyncSwarm(positions, frames))
     history, activations, moves_taken = _rounds(doc, table, Swarm(positions, frames), doc["steps"])
@@ -244,7 +247,10 @@ def replay_pair(doc, table, positions, frames) -> str:
     for steps in (doc["steps"], (doc.get("other") or {}).get("steps")):
         if not isinstance(steps, list):
             raise ReplayError("a P5 trace holds two schedules, 'steps' and 'other'")
-        if doc["scheduler"] == "async":
+        if doc["scheduler"] == "async" and doc.get("look", "atomic") != "atomic":
+            final = _reads(doc, table, CameraSwarm(positions, frames), steps)[0][-1]
+            gathered = final.gathered()
+        elif doc["scheduler"] == "async":
             final = _events(table, AsyncSwarm(positions, frames), steps)[0][-1]
             gathered = final.gathered()
         else:
@@ -344,3 +350,93 @@ def _normal_labelled(swarm):
     """Positions up to translation with frames and recorded moves, as a multiset."""
     h0, c0 = min((h, c) for c, h in swarm.positions)
     return Counter(((c - c0, h - h0), f, p) for (c, h), f, p in zip(swarm.positions, swarm.frames, swarm.pending))
+
+
+def _look_order(look: str):
+    """A ``sweep:ORDER`` look's order (direction names, in the robot's frame); None for
+    ``interval``; ReplayError for anything else. Parsed here, not taken from the models:
+    replay shares nothing with the explorers."""
+    if look == "interval":
+        return None
+    names = look[len("sweep:"):].split(",") if look.startswith("sweep:") else []
+    if sorted(names) != sorted(MOVE_NAMES[:6]):
+        raise ReplayError(f"unknown look {look!r}")
+    return names
+
+
+def _reads(doc, table, swarm: CameraSwarm, steps):
+    """Re-execute events under a non-atomic Look (docs/spec.md §5): every read reads the
+    cell the trace names, in the robot's frame and (``sweep``) next in the order, and sees
+    what the configuration holds at that event; the read that ends a Look computes the
+    move from the six values read. Returns the robots after each event and each
+    ``(event, robot, move or None)``."""
+    order = _look_order(doc["look"])
+    if not _connected(swarm.positions):
+        raise ReplayError("the initial configuration is not connected")
+    history, events = [swarm.copy()], []
+    for k, step in enumerate(steps, 1):
+        _starts_step(k, step, swarm)
+        r, kind = step["robot"], step["event"]
+        if r >= len(swarm.positions):
+            raise ReplayError(f"step {k}: robot {r} is not one of the {len(swarm.positions)} robots")
+        frame = FRAME_NAMES[swarm.frames[r]]
+        if list(swarm.positions[r]) != step["vertex"] or frame != step["frame"]:
+            raise ReplayError(f"step {k}: robot {r} is not at {step['vertex']} with frame {step['frame']}")
+        cell = None
+        if kind == "read":
+            if step.get("cell") not in MOVE_NAMES[:6]:
+                raise ReplayError(f"step {k}: a read names no cell")
+            cell = FRAMES[frame][MOVE_NAMES.index(step["cell"])]
+            done = bin(swarm.read[r]).count("1")
+            if order is not None and step["cell"] != order[done]:
+                raise ReplayError(f"step {k}: robot {r} reads {step['cell']}, but its sweep reads {order[done]} next")
+            c, h = swarm.positions[r]
+            there = (c + OFFSETS[cell][0], h + OFFSETS[cell][1]) in swarm.occupied()
+            if step.get("value") is not there:
+                raise ReplayError(f"step {k}: robot {r} reads {step['cell']} as {step.get('value')}, "
+                                  f"the configuration holds {there}")
+        elif kind != "move":
+            raise ReplayError(f"step {k}: {kind!r} is no event under a non-atomic Look")
+        _, move = swarm.event(table, kind, r, cell)
+        if (None if move is None else MOVE_NAMES[move]) != step["move"]:
+            raise ReplayError(f"step {k}: robot {r} {kind}s {move and MOVE_NAMES[move]}, not {step['move']}")
+        if swarm.groups() != step["configuration"]:
+            raise ReplayError(f"step {k}: the configuration after the step differs from the trace")
+        history.append(swarm.copy())
+        events.append((kind, r, move))
+    return history, events
+
+
+def camera_violation(doc, table, history, events) -> bool:
+    """As :func:`event_violation`, for events under a non-atomic Look: P3 here (a robot
+    idle means neither a recorded move nor a partial reading), the rest there (they are
+    judged on Moves and configurations alike)."""
+    prop, kind = doc["property"], doc["kind"]
+    final = history[-1]
+    n = len(final.positions)
+    if prop == "P3" and kind == "deadlock":
+        return (not final.gathered() and not any(final.read) and all(p is None for p in final.pending)
+                and all(final.move(table, r) == STAY for r in range(n)))
+    if prop == "P3" and kind == "livelock":
+        k = doc.get("loop_back_to")
+        if not isinstance(k, int) or not 0 <= k < len(events):
+            return False
+        labelled = lambda s: Counter(zip(_normal_positions(s), s.frames, s.pending, s.read, s.values))
+        cycle = events[k:]
+        completed = {r for e, r, m in cycle if e == "move" or m == STAY}
+        return (labelled(history[k]) == labelled(final) and not any(h.gathered() for h in history[k:])
+                and any(e == "move" for e, _, _ in cycle) and completed == set(range(n)))
+    if prop == "P3":  # gathered-moves: a Look begun in a gathered configuration computes a move
+        if not events or events[-1][0] != "read" or events[-1][2] in (None, STAY):
+            return False
+        r = events[-1][1]
+        first = max(i for i, (e, q, _) in enumerate(events) if q == r and e == "read" and not history[i].read[r])
+        return history[first].gathered() and all(len(set(h.positions)) == 1 for h in history[first:])
+    if prop in ("P1", "P2", "P1e", "L3", "L4", "L5", "L6"):
+        return event_violation(doc, table, history, [(e, r, m) for e, r, m in events])
+    return False
+
+
+def _normal_positions(swarm):
+    h0, c0 = min((h, c) for c, h in swarm.positions)
+    return [(c - c0, h - h0) for c, h in swarm.positions]
