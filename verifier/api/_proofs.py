@@ -130,8 +130,9 @@ def prove(table="paper", *, scheduler: str = "ssync", agreement: str = "one-axis
     rules = RuleTable.resolve(table)
     check_model(scheduler, agreement)
     if scheduler == "async":
-        raise InputError("verify prove: no cutoff arguments under async (a robot may move on a stale view); "
-                         "use --scheduler ssync or fsync")
+        raise InputError("verify prove: no cutoff arguments under async, whatever the Look (atomic, interval or "
+                         "sweep): a robot may move on a stale view, or on a composite view that no configuration "
+                         "held, so no violation is local; use --scheduler ssync or fsync")
     started = started_now()
     verdicts = judge(rules, scheduler=scheduler, agreement=agreement, multiplicity=multiplicity)
     doc = _proof_document(rules, verdicts, scheduler, agreement, multiplicity)

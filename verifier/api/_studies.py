@@ -6,7 +6,7 @@ from html import escape
 from typing import Iterable
 
 from ..world.rules import RuleTable
-from ._shared import Study, check_model, checked_properties, coloured, html_result
+from ._shared import Study, check_look, check_model, checked_properties, coloured, html_result
 
 
 class MutantsResult(Study):
@@ -38,7 +38,7 @@ class MutantsResult(Study):
 
 def mutants(table="paper", *, max_robots: int, properties: Iterable[str] | None = None,
             scheduler: str = "ssync", agreement: str = "one-axis", multiplicity: bool = False,
-            engine: str | None = None, progress=None) -> MutantsResult:
+            engine: str | None = None, progress=None, look: str = "atomic") -> MutantsResult:
     """Check every mirror-invariant single-view mutant of a table (``verify mutants``), each
     until every checked property is violated or ``max_robots`` is reached.
 
@@ -61,10 +61,12 @@ def mutants(table="paper", *, max_robots: int, properties: Iterable[str] | None 
     """
     from ..studies.mutants import mutants_document
     check_model(scheduler, agreement)
+    # ASYNC runs on the python engine whatever --engine says (verify mutants defaults to compiled).
+    look = check_look(look, scheduler, "auto")
     return MutantsResult(mutants_document(
         RuleTable.resolve(table), max_robots=max_robots, properties=checked_properties(properties),
-        scheduler=scheduler, agreement=agreement, multiplicity=multiplicity, engine=engine or "compiled",
-        progress=progress))
+        scheduler=scheduler, agreement=agreement, multiplicity=multiplicity,
+        engine="python" if look != "atomic" else engine or "compiled", progress=progress, look=look))
 
 
 class ImpossibilityResult(Study):

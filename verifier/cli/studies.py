@@ -18,7 +18,7 @@ from .common import Parser, agreement_option, algorithm_option, config_option, m
 def cmd_mutants(args) -> int:
     found = mutants(
         args.algorithm, max_robots=args.max_robots, properties=args.properties, scheduler=args.scheduler,
-        agreement=args.agreement, multiplicity=args.multiplicity, engine=args.engine,
+        agreement=args.agreement, multiplicity=args.multiplicity, engine=args.engine, look=args.look,
         progress=lambda items: tqdm(items, desc="mutants", disable=None, file=sys.stderr, leave=False))
     print(json.dumps(found.to_json(), indent=2) if args.json else found.text())
     return ExitCode.HOLDS
@@ -28,7 +28,7 @@ def mutants_parser() -> Parser:
     p = Parser(prog="verify mutants", description="Check every mirror-invariant single-view mutant: "
                 "each until every checked property is violated or N is reached.")
     model_options(p, "check only these, one column each",
-                   "the exploration engine; results do not depend on it")
+                   "the exploration engine; results do not depend on it", look=True)
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     return p
 

@@ -226,16 +226,18 @@ class CameraModel(AsyncModel):
 
     def label_path(self, graph, path, final_action=None):
         """Turn a path of the stored graph into events of labelled robots (for a trace):
-        ``("read", robot, global direction)`` or ``("move", robot)``. A final ``("look", group)``
-        (a state check's witness) is the six reads of one idle robot, with nobody acting
-        in between."""
+        ``("read", robot, global direction)`` or ``("move", robot)``. ``final_action`` is an
+        edge's action (a step check's) or ``("look", group)`` (a state check's witness): the
+        six reads of one idle robot, with nobody acting in between."""
         start = CameraSwarm.of_state(graph.states[path[0][0]], FRAME_SHIFT)
         swarm = start.copy()
         events = []
         actions = [label[0] for _, label in path[1:]]
         for k, action in enumerate(actions):
             events.append(self._labelled(swarm, graph.states[path[k][0]], action))
-        if final_action is not None:
+        if final_action and final_action[0] != "look":  # a step check's edge
+            events.append(self._labelled(swarm, graph.states[path[-1][0]], final_action))
+        elif final_action:  # () is a state that shows its violation itself
             state = graph.states[path[-1][0]]
             r = self._robot_of(swarm, state, final_action[1])
             for _ in range(6):

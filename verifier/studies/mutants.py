@@ -76,7 +76,8 @@ def _mutant_row(mutant: Mutant, result, properties: tuple[str, ...]) -> dict:
 def mutants_document(base: RuleTable, *, max_robots: int, properties: Iterable[str] = PROPERTY_IDS,
                      scheduler: str = "ssync", agreement: str = "one-axis", multiplicity: bool = False,
                      engine: str = "compiled",
-                     progress: Callable[[list[Mutant]], Iterable[Mutant]] | None = None) -> dict:
+                     progress: Callable[[list[Mutant]], Iterable[Mutant]] | None = None,
+                     look: str = "atomic") -> dict:
     """Check every single-view mutant of ``base`` and return the ``verify mutants`` JSON document.
 
     Each mutant is checked for n = 1..``max_robots`` until every checked
@@ -105,6 +106,8 @@ def mutants_document(base: RuleTable, *, max_robots: int, properties: Iterable[s
     progress : callable, optional
         Wraps the list of mutants into the iterable that is looped over (a
         progress bar such as ``tqdm``).
+    look : str, optional
+        ASYNC's Look (docs/spec.md §5); a non-atomic one is named in the document.
 
     Returns
     -------
@@ -133,12 +136,14 @@ def mutants_document(base: RuleTable, *, max_robots: int, properties: Iterable[s
     rows, not_applicable = [], set()
     for mutant in (progress(mutants) if progress else mutants):
         result = run(mutant.table, max_robots=max_robots, properties=checked, scheduler=scheduler,
-                     agreement=agreement, multiplicity=multiplicity, engine=engine, stop_when_settled=True)
+                     agreement=agreement, multiplicity=multiplicity, engine=engine, stop_when_settled=True,
+                     look=look)
         not_applicable.update(result.not_applicable)
         rows.append(_mutant_row(mutant, result, checked))
     counts = {s: sum(r["status"] == s for r in rows) for s in ("killed", "survived", "incomplete")}
     return {"algorithm": base.name, "max_robots": max_robots, "properties": list(checked),
-            "scheduler": scheduler, "agreement": agreement, "multiplicity": multiplicity,
+            "scheduler": scheduler, **({} if look == "atomic" else {"look": look}),
+            "agreement": agreement, "multiplicity": multiplicity,
             "not_applicable": [p for p in checked if p in not_applicable],
             "mutants": rows, **counts}
 

@@ -368,15 +368,40 @@ def trace_text(doc: dict) -> str:
     return _schedule_text(doc)
 
 
+def _read_cell(step: dict) -> tuple[int, int]:
+    """The vertex a read event read (its cell is named in the robot's frame)."""
+    c, h = step["vertex"]
+    dc, dh = OFFSETS[FRAMES[step["frame"]][MOVE_NAMES.index(step["cell"])]]
+    return (c + dc, h + dh)
+
+
+def _read_text(step: dict, epoch: str) -> list[str]:
+    """The line of a read event (a non-atomic Look): the cell, what was seen, the reading so far."""
+    frame = "" if step["frame"] == "identity" else f" [{step['frame']}]"
+    seen = "occupied" if step["value"] else "empty (marked o)"
+    done = (f"; its Look ends: records {step['move']}" if step["move"] not in (None, "stay")
+            else "; its Look ends: stays idle" if step["move"] == "stay" else "")
+    readings = ", ".join(f"({g['vertex'][0]},{g['vertex'][1]}) {g['reading']}" for g in step["configuration"]
+                         if g.get("reading"))
+    pending = ", ".join(f"{g['count']} at ({g['vertex'][0]},{g['vertex'][1]}) {g['pending']}"
+                        for g in step["configuration"] if g["pending"])
+    return [f"Step {step['step']}{epoch}: robot {step['robot']} at ({step['vertex'][0]},{step['vertex'][1]}){frame} "
+            f"reads {step['cell']}: {seen}{done}",
+            f"  readings (own frame N,NE,SE,S,SW,NW; ? unread): {readings or 'none'}; recorded moves: {pending or 'none'}"]
+
+
 def _schedule_text(doc: dict) -> str:
     initial = [{"vertex": r["vertex"], "frame": r["frame"], "count": 1} for r in doc["initial"]]
     configs = [initial] + [s["configuration"] for s in doc["steps"]]
     window = {}
     for groups in configs:
         window.update({v: "." for v in _marks(groups)})
+    # Every picture keeps one window: the cells read lie inside it too.
+    window.update({_read_cell(s): "." for s in doc["steps"] if s.get("event") == "read"})
     verdict = "witness" if doc["kind"] == "worst-case" else "violated"
     lines = [f"{doc['property']} ({doc['lemma']}) {verdict}: {doc['description']}",
-             f"algorithm {doc['algorithm']['name']!r}, scheduler {doc['scheduler']}, "
+             f"algorithm {doc['algorithm']['name']!r}, scheduler {doc['scheduler']}"
+             + (f" with look {doc['look']}" if "look" in doc else "") + ", "
              f"agreement {doc['agreement']}, n = {doc['n']}",
              f"coordinates: {doc['units']}; digits are robot counts", "",
              "State 0 (initial): robots " + ", ".join(
@@ -385,6 +410,14 @@ def _schedule_text(doc: dict) -> str:
     lines += ["  " + line for line in grid_lines({**window, **_marks(initial)}, margin=1)]
     for step in doc["steps"]:
         epoch = f" [epoch {step['epoch']}]" if "epoch" in step else ""
+        if step.get("event") == "read":
+            lines += ["", *_read_text(step, epoch)]
+            marks = {**window, **_marks(step["configuration"])}
+            # The cell just read: o if it was empty (an occupied one shows its count).
+            if not step["value"]:
+                marks[_read_cell(step)] = "o"
+            lines += ["  " + line for line in grid_lines(marks, margin=1)]
+            continue
         if "event" in step:
             verb = (f"looks and records {step['move']}" if step["move"] != "stay" else "looks and stays idle") \
                 if step["event"] == "look" else f"moves {step['move']} (recorded earlier)"
