@@ -48,7 +48,7 @@ from ..properties.livelock import ProductNodes, cycle_through_boundary
 from ..properties.local import bounds_of
 from ..traces.document import CameraSwarm
 from ..world.configuration import FRAME_NAMES, State, apply, canonical_state, vertices
-from ..world.grid import AGREEMENT_FRAMES, DIRECTIONS, FRAMES, MOVE_NAMES, OFFSETS, STAY, view_at
+from ..world.grid import AGREEMENT_FRAMES, DIRECTIONS, FRAMES, MOVE_NAMES, OFFSETS, STAY
 from ..world.rules import RuleTable
 from .asynchronous import IDLE, AsyncModel
 from .ssync import SsyncModel
