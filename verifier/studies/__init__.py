@@ -1,5 +1,5 @@
 """Studies built on checking: single-view mutants, Theorem 1's impossibility, synthesis of
 rule tables, cutoff proofs of the local lemmas for every n, Promela export, one
-start's whole state graph, and simulations of large swarms."""
+start's whole state graph, simulations of large swarms, and the interactive explorer's answers."""
 
-__all__ = ["mutants", "impossibility", "synthesize", "locality", "promela", "state_graph", "simulate"]
+__all__ = ["mutants", "impossibility", "synthesize", "locality", "promela", "state_graph", "simulate", "explorer"]
