@@ -40,6 +40,7 @@ SUBCOMMANDS = {
     "synthesize": ("synthesis", "synthesize_parser", "cmd_synthesize"),
     "prove": ("proofs", "prove_parser", "cmd_prove"),
     "simulate": ("simulate", "simulate_parser", "cmd_simulate"),
+    "explore": ("explore", "explore_parser", "cmd_explore"),
 }
 
 
@@ -61,7 +62,8 @@ COMMANDS_HELP = """commands (run 'verify COMMAND --help' for a command's options
   graph       one start's whole state graph, drawn or as GraphML/DOT (verify graph --config ...)
   synthesize  every table of a family that works up to N (verify synthesize --family no-up --max-robots N)
   prove       the local lemmas for every n, by cutoff arguments (verify prove [--json])
-  simulate    random and adversarial runs of large swarms (verify simulate --robots 100 --runs 200)"""
+  simulate    random and adversarial runs of large swarms (verify simulate --robots 100 --runs 200)
+  explore     an interactive state explorer in the browser, on 127.0.0.1 (verify explore --config ...)"""
 
 
 def top_parser() -> Parser:
