@@ -45,13 +45,14 @@ from ..models.epochs import Unbounded, bounds, witness_rounds, worst_epochs
 from ..properties.catalog import PROPERTIES
 from ..schemas import validate
 from ..traces.document import FORMAT, build_trace, schedules, swarm_of_state
-from ..world.configuration import FRAME_INDEX, FRAME_NAMES, canonical_state, merge
-from ..world.grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY, bounding_polygon, is_connected, view_at, view_key
+from ..world.configuration import FRAME_INDEX, FRAME_NAMES, merge
+from ..world.grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY, bounding_polygon, view_at, view_key
 from ..world.rules import RuleTable, json_document, table_of
 from .state_graph import (DEFAULT_MAX_STATES, FRAME_TAGS, edge_label, edge_violations, escape_edges,
                           gathering_split, livelock_states, state_violations)
 
-__all__ = ["Explorer", "parse_key", "key_of", "canonical_key", "state_json", "step_json", "analysis_json",
+__all__ = ["Explorer", "parse_key", "key_of", "canonical_key", "state_json", "state_flags", "step_json",
+           "step_flags", "parse_action", "analysis_json",
            "trace_json", "respond", "to_bytes", "MAX_ROBOTS", "MAX_SUCCESSORS", "MAX_TABLES", "MAX_BODY"]
 
 #: The most robots a key may hold: ``verify``'s own limit.
@@ -219,6 +220,8 @@ def _actions(model, groups, moves):
 def _action_text(model, action) -> str:
     if model.scheduler == "async":
         return f"{action[0]}:{action[1]}"
+    if model.scheduler == "fsync":
+        return "all"
     return ",".join(f"{i}:{a}" for i, a in action)
 
 
