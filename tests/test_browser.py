@@ -1,7 +1,8 @@
 """The pages the tool writes, rendered by a real browser (issue #23): Playwright drives Debian's
 Chromium (``executable_path``: Playwright's own browser download is not reachable) over
-``index.html``, ``verify show --html`` and ``verify graph --format html``, and the tests assert
-on what is drawn, where the static parses in tests/test_html.py cannot look.
+``index.html``, ``verify show --html``, ``verify graph --format html`` and ``verify explore``'s
+page (served on an ephemeral port), and the tests assert on what is drawn and what clicking
+does, where the static parses in tests/test_html.py cannot look.
 
 Without Playwright or Chromium every test here skips, saying how to install them. With
 ``VERIFIER_SCREENSHOTS=DIR`` set, each test also saves its page as ``DIR/<name>.png`` for the
@@ -13,11 +14,18 @@ import io
 import json
 import os
 import shutil
+import threading
 from pathlib import Path
+from urllib.parse import parse_qs
 
 import pytest
 
 from verifier.cli import main
+from verifier.cli.explore import serve
+from verifier.models.ssync import SsyncModel
+from verifier.studies.explorer import Explorer, parse_key, step_json
+from verifier.traces.document import load_trace
+from verifier.world.rules import paper_table
 
 VIEWPORT = {"width": 1400, "height": 1000}
 
@@ -46,19 +54,20 @@ def browser():
 
 
 class Page:
-    """A file opened in a fresh page, with every console error, uncaught script error and
-    request off this machine recorded in ``problems`` (the pages are self-contained)."""
+    """A file (or a URL of ``verify explore`` on 127.0.0.1) opened in a fresh page, with every
+    console error, uncaught script error and request off this machine recorded in ``problems``
+    (the pages are self-contained)."""
 
-    def __init__(self, browser, path: Path):
+    def __init__(self, browser, path: Path | str):
         self.problems: list[str] = []
         self.page = browser.new_page(viewport=VIEWPORT)
         self.page.on("console", lambda m: m.type == "error" and self.problems.append(f"console: {m.text}"))
         self.page.on("pageerror", lambda e: self.problems.append(f"script: {e}"))
         self.page.route("**/*", self._local_only)
-        self.page.goto(path.as_uri(), wait_until="load")
+        self.page.goto(path if isinstance(path, str) else path.as_uri(), wait_until="load")
 
     def _local_only(self, route):
-        if route.request.url.startswith(("file:", "data:")):
+        if route.request.url.startswith(("file:", "data:", "http://127.0.0.1:")):
             route.continue_()
         else:
             self.problems.append(f"network: {route.request.url}")
@@ -84,7 +93,7 @@ class Page:
 def opened(browser):
     pages = []
 
-    def open_(path: Path) -> Page:
+    def open_(path: Path | str) -> Page:
         pages.append(Page(browser, path))
         return pages[-1]
 
@@ -192,4 +201,87 @@ def test_graph_html_draws_every_state_and_edge_inside_the_picture(opened, tmp_pa
         "ps => ps.map(p => p.getTotalLength())")
     assert len(lengths) == 19 and min(lengths) > 0
     assert not_blank(view.screenshot("graph-html"))
+    assert view.problems == []
+
+
+@pytest.fixture(scope="module")
+def explorer_url(async_report):
+    """``verify explore --trace L5-n4.json`` on an ephemeral port of 127.0.0.1."""
+    server = serve(Explorer(paper_table(), trace=load_trace(async_report / "traces" / "L5-n4.json")), 0)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    yield f"http://127.0.0.1:{server.server_address[1]}/"
+    server.shutdown()
+    server.server_close()
+
+
+def fragment(page) -> dict:
+    return {k: v[0] for k, v in parse_qs(page.evaluate("location.hash").lstrip("#")).items()}
+
+
+def test_explore_steps_a_trace_to_its_violation(opened, explorer_url, async_report):
+    trace = json.loads((async_report / "traces" / "L5-n4.json").read_text())
+    view = opened(explorer_url)
+    page = view.page
+    # --trace given: the page opens the trace at its start.
+    page.wait_for_selector("#path li.current")
+    assert "L5 (Lemma 5)" in page.locator("#traceinfo").inner_text()
+    assert page.locator("#path li").count() == len(trace["steps"]) + 1
+    assert fragment(page)["s"] == "async"
+    for k in range(1, len(trace["steps"]) + 1):
+        page.click("#forward")
+        page.wait_for_selector(f"#path li:nth-child({k + 1}).current")
+        robots = sum(int(n) for n in page.locator("#robots tbody tr td:nth-child(3)").all_inner_texts())
+        assert robots == trace["n"]
+    assert page.locator("#forward").is_disabled()
+    # The last event widens the configuration: L5 fails on the step, nowhere before.
+    assert page.locator("#properties tr[data-property=L5] td:nth-child(3)").inner_text() == "violated: width-increase"
+    page.click("#back")
+    page.wait_for_selector(f"#path li:nth-child({len(trace['steps'])}).current")
+    assert page.locator("#properties tr[data-property=L5] td:nth-child(3)").inner_text() in ("holds", "-")
+    assert view.problems == []
+
+
+def test_explore_steps_a_chosen_subset_and_its_url_comes_back(opened, explorer_url):
+    view = opened(explorer_url + "#s=ssync&a=one-axis&t=0&k=0,0;0,2;1,1;1,3")
+    page = view.page
+    page.wait_for_selector("#robots tbody tr")
+    assert page.locator("#successors li").count() == 3
+    # Choose the top robot alone (it moves S), not the one at (0,2) that also could move.
+    page.locator("#grid g.robot[data-vertex='1,3']").click()
+    assert page.locator("#choice").inner_text() == "chosen: 0:1"
+    page.click("#step")
+    page.wait_for_selector("#path li:nth-child(2).current")
+    assert page.locator("#key").inner_text() == "0,2;1,1*2;0,0"
+    assert page.locator("#grid g.robot[data-vertex='1,1'] text").text_content() == "2"
+    assert page.locator("#properties tr[data-property=P2] td:nth-child(3)").inner_text() == "holds"
+    canonical = page.locator("#canonical").inner_text()
+    assert fragment(page)["k"] == canonical
+    page.click("#analyse")
+    page.wait_for_function("document.querySelector('#analysis').textContent.includes('states')")
+    assert page.locator("#properties tr[data-property=P4] td:nth-child(4)").inner_text() == "holds"
+    assert not_blank(view.screenshot("explore"))
+    url = page.url
+    again = opened(url).page
+    again.wait_for_selector("#robots tbody tr")
+    assert again.locator("#canonical").inner_text() == again.locator("#key").inner_text() == canonical
+    # The FSYNC button activates everybody.
+    model = SsyncModel(paper_table())
+    everybody = step_json(model, parse_key(model, canonical), "all")["state"]["key"]
+    again.click("#fsync")
+    again.wait_for_selector("#path li:nth-child(2).current")
+    assert again.locator("#key").inner_text() == everybody
+    assert view.problems == []
+
+
+def test_explore_draws_a_start_by_clicking_vertices(opened, explorer_url):
+    view = opened(explorer_url + "#s=ssync&a=one-axis&t=0&k=0,0")
+    page = view.page
+    page.wait_for_selector("#robots tbody tr")
+    page.click("#draw")
+    for vertex in ("0,0", "1,1", "2,0"):
+        page.locator(f"#grid circle.vertex[data-vertex='{vertex}']").click()
+    assert page.locator("#key").inner_text() == "0,0;1,1;2,0"
+    page.click("#use")
+    page.wait_for_selector("#robots tbody tr:nth-child(3)")
+    assert page.locator("#path li").count() == 1 and fragment(page)["k"] == page.locator("#canonical").inner_text()
     assert view.problems == []
