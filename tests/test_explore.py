@@ -3,6 +3,8 @@ themselves, and a real server on an ephemeral port (the page itself: tests/test_
 
 import json
 import re
+import subprocess
+import sys
 import threading
 import urllib.error
 import urllib.request
@@ -255,3 +257,21 @@ def test_verify_explore_refuses_bad_options(capsys):
     assert "not connected" in capsys.readouterr().err
     assert main(["explore", "--port", "70000"]) == 2
     assert main(["explore", "--config", "0,0", "--trace", "x.json"]) == 2
+
+
+def test_verify_explore_serves_its_start_and_its_trace(async_trace):
+    for options, check in [(["--config", "0,0;1,1"], lambda s: s["start"] == "1,1;0,0" and not s["trace"]),
+                           (["--trace", str(async_trace), "--scheduler", "async"],
+                            lambda s: s["trace"] and s["scheduler"] == "async")]:
+        proc = subprocess.Popen([sys.executable, "-m", "verifier", "explore", "--port", "0", *options],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            line = proc.stdout.readline()
+            assert line.startswith("verify explore: serving http://127.0.0.1:"), proc.stderr.read()
+            url = line.split()[3]
+            status, body, _ = get(url + "api/settings")
+            assert status == 200 and check(json.loads(body))
+        finally:
+            proc.terminate()
+        # SIGTERM stops it as Ctrl-C does: a clean exit.
+        assert proc.wait(timeout=30) == 0
