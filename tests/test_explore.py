@@ -11,18 +11,22 @@ import urllib.request
 from urllib.parse import quote
 
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from verifier.checking.batches import MODELS
 from verifier.cli import main
 from verifier.cli.explore import serve
 from verifier.errors import InputError
-from verifier.studies.explorer import (Explorer, analysis_json, canonical_key, key_of, parse_key, state_json, step_json)
+from verifier.studies.explorer import (Explorer, analysis_json, canonical_key, key_of, parse_key, respond,
+                                       state_json, step_json)
 from verifier.studies.state_graph import state_graph
 from verifier.traces.document import load_trace
 from verifier.world.rules import paper_table
 
 PAPER = paper_table()
 SQUARE = "0,0;0,2;1,1;1,3"
+FUZZ_EXPLORER = Explorer(PAPER)
 
 
 def model(scheduler="ssync", agreement="one-axis", table=PAPER):
@@ -275,3 +279,27 @@ def test_verify_explore_serves_its_start_and_its_trace(async_trace):
             proc.terminate()
         # SIGTERM stops it as Ctrl-C does: a clean exit.
         assert proc.wait(timeout=30) == 0
+
+
+@settings(max_examples=300, deadline=None)
+@given(key=st.text(alphabet="0123456789,;*@!-NESWimfrx ", max_size=40),
+       act=st.text(alphabet="0123456789:,lookmvealx", max_size=12),
+       scheduler=st.sampled_from(["ssync", "fsync", "async"]))
+def test_any_key_and_step_is_an_answer_or_a_400(key, act, scheduler):
+    status, doc = respond(FUZZ_EXPLORER, "GET", "/api/step", f"s={scheduler}&k={quote(key)}&act={quote(act)}")
+    assert status in (200, 400)
+    if status == 400:
+        assert "\n" not in doc["error"]
+
+
+@settings(max_examples=100, deadline=None)
+@given(data=st.data())
+def test_a_mutated_trace_is_a_trace_or_a_400(async_trace, data):
+    doc = json.loads(async_trace.read_text())
+    step = data.draw(st.integers(0, len(doc["steps"]) - 1))
+    field = data.draw(st.sampled_from(sorted(doc["steps"][step])))
+    value = data.draw(st.sampled_from(["x", 0, 1, -1, 2 ** 70, None, [], {}, [[0, 0]]]))
+    assume(doc["steps"][step][field] != value)
+    doc["steps"][step][field] = value
+    status, answer = respond(Explorer(PAPER), "POST", "/api/trace", "", json.dumps(doc).encode())
+    assert status == 400 and "\n" not in answer["error"]

@@ -45,6 +45,7 @@ from ..models.epochs import Unbounded, bounds, witness_rounds, worst_epochs
 from ..properties.catalog import PROPERTIES
 from ..schemas import validate
 from ..traces.document import FORMAT, build_trace, schedules, swarm_of_state
+from ..traces.replay import ReplayError, replay
 from ..world.configuration import FRAME_INDEX, FRAME_NAMES, merge
 from ..world.grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY, bounding_polygon, view_at, view_key
 from ..world.rules import RuleTable, json_document, table_of
@@ -494,10 +495,16 @@ class Explorer:
             return self.models[key]
 
     def open_trace(self, doc, source: str) -> dict:
-        """A trace document (parsed JSON), checked against the trace schema, as :func:`trace_json`."""
+        """A trace document (parsed JSON), checked against the trace schema and replayed
+        (:func:`verifier.traces.replay.replay`), as :func:`trace_json`."""
         if not isinstance(doc, dict) or doc.get("format") != FORMAT:
             raise InputError(f"{source}: not a {FORMAT} trace")
         validate(doc, "trace", source)
+        # The independent re-check first: the page then shows only traces verify replay accepts.
+        try:
+            replay(doc)
+        except ReplayError as exc:
+            raise InputError(f"{source}: does not replay: {exc}") from None
         table = table_of(doc["algorithm"], source, check_schema=False)
         table_id = self.table_id(table)
         return trace_json(self.model(table_id, doc["scheduler"], doc["agreement"]), doc, table_id, source)
