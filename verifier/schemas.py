@@ -38,6 +38,7 @@ KINDS = {
     "checkpoint": InputError,
     "summary": InputError,
     "proof": InputError,
+    "certificate": InputError,
     "synthesis": InputError,
     "simulation": InputError,
     "manifest": InputError,

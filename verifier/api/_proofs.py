@@ -17,9 +17,10 @@ from ._trace import Trace
 class ProofResult(Study):
     """The outcome of :func:`prove`: per property its verdict for every n."""
 
-    def __init__(self, doc: dict, verdicts: dict):
+    def __init__(self, doc: dict, verdicts: dict, table: RuleTable):
         super().__init__(doc)
         self._verdicts = verdicts
+        self._table = table
 
     @property
     def statuses(self) -> dict[str, str]:
@@ -46,6 +47,19 @@ class ProofResult(Study):
             (stage / "prove.json").write_text(json.dumps(self._doc, indent=2) + "\n", encoding="utf-8")
             traces = {pid: v.trace for pid, v in self._verdicts.items() if v.trace}
             (stage / "prove.html").write_text(prove_html(self._doc, traces), encoding="utf-8")
+
+    def write_certificate(self, path: str | Path, *, limit: int | None = None) -> None:
+        """Write the certificate of this proof to ``path`` (``verify prove --certificate``):
+        the table, the setting and every argument's patches or cases with their outcomes,
+        for ``verify prove --check`` (:mod:`verifier.studies.certificate`). ``limit`` is the
+        most patches an argument lists one by one (default
+        :data:`~verifier.studies.certificate.EXPLICIT_LIMIT`); above it, their count and digest."""
+        from ..studies.certificate import EXPLICIT_LIMIT, certificate, write_certificate
+        d = self._doc
+        doc = certificate(self._table, self._verdicts, scheduler=d["scheduler"], agreement=d["agreement"],
+                          multiplicity=d["multiplicity"], limit=EXPLICIT_LIMIT if limit is None else limit)
+        doc["provenance"] = d["provenance"]
+        write_certificate(doc, path)
 
     def text(self, report_dir: str = "reports") -> str:
         """What ``verify prove`` prints, naming the trace files under ``report_dir``."""
@@ -146,4 +160,4 @@ def prove(table="paper", *, scheduler: str = "ssync", agreement: str = "one-axis
     doc = _proof_document(rules, verdicts, scheduler, agreement, multiplicity)
     doc["provenance"] = provenance(rules, started)
     stamp([v.trace for v in verdicts.values() if v.trace], doc["provenance"])
-    return ProofResult(doc, verdicts)
+    return ProofResult(doc, verdicts, rules)

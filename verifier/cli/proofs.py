@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from .. import prove
-from ..errors import ExitCode
+from ..errors import ExitCode, InputError
+from ..studies.certificate_check import check_certificate
 from .common import (
     Parser,
     agreement_option,
@@ -16,10 +17,20 @@ from .common import (
 
 
 def cmd_prove(args) -> int:
+    if args.check:
+        if args.certificate:
+            raise InputError("verify prove: --check reads a certificate and --certificate writes one: give one")
+        # The checker reads the setting from the file; it proves nothing itself.
+        print(check_certificate(args.check))
+        return ExitCode.HOLDS
     check_report_folder(args, "prove")
     proof = prove(args.algorithm, scheduler=args.scheduler, agreement=args.agreement,
                   multiplicity=args.multiplicity)
+    if args.certificate:
+        proof.write_certificate(args.certificate)
     publish(proof, args, "prove.html")
+    if args.certificate and not args.json:
+        print(f"certificate: {args.certificate}")
     return ExitCode.VIOLATED if "violated" in proof.statuses.values() else ExitCode.HOLDS
 
 
@@ -35,5 +46,10 @@ def prove_parser() -> Parser:
     p.add_argument("--multiplicity", action="store_true",
                    help="patches with several robots on a vertex are initial configurations too")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
+    p.add_argument("--certificate", metavar="FILE",
+                   help="also write what was checked (the table, every argument's patches and outcomes) to FILE")
+    p.add_argument("--check", metavar="FILE",
+                   help="only re-validate the certificate FILE with the independent checker: one line, exit 0 "
+                        "if valid, 2 if not (the other options are not read)")
     report_options(p, "prove.json, prove.html and each counterexample under prove/")
     return p

@@ -181,7 +181,7 @@ from ..world.grid import DIRECTIONS, NE, NW, OFFSETS, SE, STAY, SW, N, S, boundi
 from ..world.rules import RuleTable
 
 __all__ = ["Patch", "Verdict", "ARGUMENTS", "BOUNDED", "HALF_PLANES", "crossing_sets", "POTENTIALS", "EPOCH_CHAIN", "STATUSES",
-           "prove", "polygon_verdict", "livelock_verdict", "epoch_verdict", "every_n", "every_n_line"]
+           "outcome", "plane_cases", "escapes", "prove", "polygon_verdict", "livelock_verdict", "epoch_verdict", "every_n", "every_n_line"]
 
 STATUSES = ("proven", "violated", "inconclusive", "bounded")
 
@@ -455,15 +455,35 @@ def _trace(model, patch: Patch, prop: str, kind: str, text: str, action) -> dict
     return doc
 
 
+def _local_failure(argument: Argument) -> Callable:
+    """``fails(ssync, patch)``: the argument's local failure (by default the SSYNC check itself)."""
+    return argument.fails or (lambda m, p: _check(m, p, argument.check, argument.kinds) is not None)
+
+
+def _real_check(argument: Argument) -> Callable:
+    """``real(model, patch)``: a failing patch's counterexample under the run's scheduler, or ``None``."""
+    return argument.real or (lambda m, p: _check(m, p, argument.check, argument.kinds))
+
+
+def outcome(argument: Argument, ssync, model, patch: Patch) -> str:
+    """What a patch shows, as a certificate records it: ``holds`` (no local failure),
+    ``counterexample`` (it fails locally and its round under the run's scheduler shows the
+    violation) or ``fails`` (a local failure only). Whether a patch with two robots on a
+    vertex counts is :func:`prove`'s ``multiplicity``, not the outcome's."""
+    if not _local_failure(argument)(ssync, patch):
+        return "holds"
+    return "counterexample" if _real_check(argument)(model, patch) else "fails"
+
+
 def _judge(argument: Argument, ssync, model, multiplicity: bool) -> Verdict:
     patches = list(argument.patches(ssync.frames))
     cutoff = max(p.robots for p in patches)
     verdict = Verdict(argument.id, "proven", argument.text, cutoff, len(patches), premises=argument.premises)
-    fails = argument.fails or (lambda m, p: _check(m, p, argument.check, argument.kinds) is not None)
+    fails = _local_failure(argument)
     failing = [p for p in patches if fails(ssync, p)]
     if not failing:
         return verdict
-    real = argument.real or (lambda m, p: _check(m, p, argument.check, argument.kinds))
+    real = _real_check(argument)
     startable = [p for p in failing if multiplicity or not p.several]
     shown = next(((p, hit) for p in sorted(startable, key=lambda p: p.robots) if (hit := real(model, p))), None)
     if shown:
@@ -511,20 +531,30 @@ def crossing_sets(plane: HalfPlane) -> list[frozenset[int]]:
     return list(dict.fromkeys(sets))
 
 
-def _crossings(ssync, plane: HalfPlane) -> tuple[int, list[Patch]]:
-    """How many (slack set, view, frame) the half-plane's condition reads, and a patch for
-    each view and frame that breaks it: a move into ``E_k`` with ``E_k`` empty."""
+def plane_cases(ssync, plane: HalfPlane) -> Iterable[tuple[frozenset[int], int, int, Patch | None]]:
+    """Every (slack set ``E_k``, view with ``E_k`` empty, frame) the half-plane's condition
+    reads, with the view's patch when the frame's move goes into ``E_k`` (else ``None``)."""
     rest = ssync.frames[0]
-    checked, failing = 0, {}
     for cells in crossing_sets(plane):
         for view in range(64):
             if not _empty(view, *cells):
                 continue
             for f in ssync.frames:
-                checked += 1
+                patch = None
                 if ssync.global_move[f][view] in cells:
                     others = tuple((c, h, rest, 1) for c, h in _cells(view))
-                    failing[view, f] = Patch(((0, 0, f, 1),) + others, ((0, 1),))
+                    patch = Patch(((0, 0, f, 1),) + others, ((0, 1),))
+                yield cells, view, f, patch
+
+
+def _crossings(ssync, plane: HalfPlane) -> tuple[int, list[Patch]]:
+    """How many (slack set, view, frame) the half-plane's condition reads, and a patch for
+    each view and frame that breaks it: a move into ``E_k`` with ``E_k`` empty."""
+    checked, failing = 0, {}
+    for _, view, f, patch in plane_cases(ssync, plane):
+        checked += 1
+        if patch is not None:
+            failing[view, f] = patch
     return checked, list(failing.values())
 
 
@@ -537,7 +567,7 @@ def _bound(plane: HalfPlane, cells) -> int:
     return a * (poly.c_min if a > 0 else poly.c_max) + b * (poly.h_min if b > 0 else poly.h_max)
 
 
-def _escapes(model, patch: Patch, plane: HalfPlane):
+def escapes(model, patch: Patch, plane: HalfPlane):
     """P2 on a patch's first round: a robot ends beyond the half-plane's side of the patch's
     own polygon (so outside the polygon)."""
     groups = list(patch.groups)
@@ -556,7 +586,7 @@ def polygon_verdict(ssync, model) -> Verdict:
         count, failing = _crossings(ssync, plane)
         checked += count
         failures += len(failing)
-        hit = next(((p, e) for p in sorted(failing, key=lambda p: p.robots) if (e := _escapes(model, p, plane))),
+        hit = next(((p, e) for p in sorted(failing, key=lambda p: p.robots) if (e := escapes(model, p, plane))),
                    None)
         parts[plane.id] = "violated" if hit else "inconclusive" if failing else "proven"
         if hit and shown is None:
