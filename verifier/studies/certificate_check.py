@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from itertools import product
+from itertools import combinations, product
 
 from ..errors import InputError
 from ..schemas import validate
@@ -233,9 +233,8 @@ def _edges(frames):
                 yield _key([(0, 0, fu, 1, au, True), (v[0], v[1], fv, 1, av, True)] + others, False)
     for view in range(64):
         others = [(c, h, rest, 1, 0, False) for c, h in _neighbours(view)]
-        for fu, fv in product(frames, frames):
-            if fu != fv:
-                yield _key([(0, 0, fu, 1, 1, True), (0, 0, fv, 1, 1, True)] + others, True)
+        for fu, fv in combinations(frames, 2):
+            yield _key([(0, 0, fu, 1, 1, True), (0, 0, fv, 1, 1, True)] + others, True)
 
 
 def _tops(frames):
