@@ -31,7 +31,7 @@ from ..world.grid import (AGREEMENT_FRAMES, MOVE_NAMES, OFFSETS, frame_move, fra
                           view_key)
 from ..world.rules import json_document, read_text, table_document, table_of
 
-__all__ = ["Refused", "check_certificate", "check_document"]
+__all__ = ["Refused", "listing_digest", "check_certificate", "check_document"]
 
 STAY = 6
 N, NE, SE, S, SW, NW = range(6)
@@ -336,7 +336,7 @@ class _Checker:
         judge = real or local
         return "counterexample" if judge(Round(self.moves, robots, self.doc["scheduler"] == "fsync")) else "fails"
 
-    def status(self, pid: str, outcomes) -> str:
+    def status(self, outcomes) -> str:
         """A patch argument's status from its outcomes ``(outcome, several)``."""
         outcomes = list(outcomes)
         if all(o == "holds" for o, _ in outcomes):
@@ -394,7 +394,7 @@ class _Checker:
         cutoff = max(sum(r[3] for r in robots) for robots, _ in required)
         if record["cutoff"] != cutoff:
             self.refuse(f"{pid}: cutoff {record['cutoff']} recorded, its patches hold up to {cutoff} robots")
-        self.claim(pid, self.status(pid, outcomes))
+        self.claim(pid, self.status(outcomes))
 
     def polygon(self) -> None:
         record = self.method("P2", "half-planes")
@@ -489,6 +489,7 @@ class _Checker:
             self.chain("P3", "halves", halves)
 
     def premises_proven(self) -> None:
+        """(c) as one rule, whatever derived each status: a proven claim rests on proven claims."""
         for pid, record in self.claims.items():
             if record["status"] == "proven":
                 for p in record["premises"]:
