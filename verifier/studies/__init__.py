@@ -1,5 +1,6 @@
 """Studies built on checking: single-view mutants, Theorem 1's impossibility, synthesis of
-rule tables, cutoff proofs of the local lemmas for every n, Promela export, one
+rule tables, cutoff proofs for every n and their certificates, Promela export, one
 start's whole state graph, simulations of large swarms, and the interactive explorer's answers."""
 
-__all__ = ["mutants", "impossibility", "synthesize", "locality", "promela", "state_graph", "simulate", "explorer"]
+__all__ = ["mutants", "impossibility", "synthesize", "locality", "certificate", "certificate_check", "promela",
+           "state_graph", "simulate", "explorer"]
