@@ -1,6 +1,12 @@
 """Test-session set-up shared by the tests, the modules' doctests and the docs' examples."""
 
 import pytest
+from hypothesis import settings
+
+# No deadline for an example: hypothesis's default fails an example that takes over 200 ms,
+# a timing assert (this project has none), and an example fails on a machine busy with other work.
+settings.register_profile("no-deadline", deadline=None)
+settings.load_profile("no-deadline")
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -124,7 +124,9 @@ def clusters():
         cluster.close()
 
 
-@pytest.mark.parametrize("table", [PAPER, BROKEN], ids=["paper", "broken"])
+# The paper's table with ``pytest -m slow``: a run on a 4-worker cluster takes about 10 s on
+# two cores, and the paper's table runs on clusters in the tests below.
+@pytest.mark.parametrize("table", [pytest.param(PAPER, marks=pytest.mark.slow), BROKEN], ids=["paper", "broken"])
 def test_cluster_runs_write_the_same_reports_for_1_2_and_4_workers(table, clusters):
     one = run(table, max_robots=6, jobs=1)
     reference = _document(one)

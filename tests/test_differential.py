@@ -23,6 +23,10 @@ PAPER = paper_table()
 MUTANTS = single_view_mutants(PAPER)
 # Every fifth mutant: 36 of the 176, spread over all views and moves.
 SAMPLE = MUTANTS[::5]
+#: Every twenty-fifth: the 8 of them compared at n <= 5 by default (the reference takes a few
+#: seconds a mutant there, ten times n <= 4; all of SAMPLE with ``pytest -m slow``). They break
+#: every property but L5 among them (SAMPLE's L5 breakers are compared at n <= 4), and one survives.
+QUICK = MUTANTS[::25]
 
 
 def fast_first_violations(table, max_robots, **kwargs):
@@ -44,6 +48,8 @@ def test_sample_is_large_and_varied():
     assert len(MUTANTS) == 176 and len(SAMPLE) >= 30
     killed = [m for m in SAMPLE if any(run(m.table, max_robots=4, stop_at_first=True).violations.values())]
     assert len(killed) >= 20
+    broken = [set(run(m.table, max_robots=5).violations) for m in QUICK]
+    assert set().union(*broken) >= set(REFERENCE_PROPERTIES) - {"L5"} and set() in broken
 
 
 @pytest.mark.parametrize("multiplicity", [False, True])
@@ -57,13 +63,25 @@ def test_paper_table_other_agreements(agreement, n):
     assert_agree(PAPER, n, agreement=agreement)
 
 
-@pytest.mark.parametrize("mutant", SAMPLE, ids=[m.label for m in SAMPLE])
+@pytest.mark.parametrize("mutant", QUICK, ids=[m.label for m in QUICK])
 def test_mutants(mutant):
     assert_agree(mutant.table, 5)
 
 
 @pytest.mark.parametrize("mutant", SAMPLE, ids=[m.label for m in SAMPLE])
 def test_mutants_with_multiplicity(mutant):
+    assert_agree(mutant.table, 4, multiplicity=True)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mutant", SAMPLE, ids=[m.label for m in SAMPLE])
+def test_sample_at_five(mutant):
+    assert_agree(mutant.table, 5)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mutant", SAMPLE, ids=[m.label for m in SAMPLE])
+def test_sample_with_multiplicity_at_five(mutant):
     assert_agree(mutant.table, 5, multiplicity=True)
 
 
@@ -109,7 +127,9 @@ def test_paper_table_under_async(multiplicity):
     assert expected["L5"] == 4  # stale moves widen the swarm: Lemma 5 needs SSYNC
 
 
-@pytest.mark.parametrize("mutant", MUTANTS[::8], ids=[m.label for m in MUTANTS[::8]])
+# Every sixteenth mutant by default, every eighth with ``pytest -m slow``.
+@pytest.mark.parametrize("mutant", [m if i % 2 == 0 else pytest.param(m, marks=pytest.mark.slow)
+                                    for i, m in enumerate(MUTANTS[::8])], ids=[m.label for m in MUTANTS[::8]])
 def test_mutants_under_async(mutant):
     assert agrees(fast_async(mutant.table, 4), reference_async_first_violations(mutant.table, 4))
 

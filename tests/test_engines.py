@@ -79,7 +79,9 @@ def test_keys_fit_two_words_up_to_twelve_robots():
 # ---------------------------------------------------------------- whole runs, engine against engine
 
 @pytest.mark.parametrize("scheduler", ["ssync", "fsync"])
-@pytest.mark.parametrize("multiplicity,n", [(False, 7), (True, 5)])
+# n = 7, five times n = 6 in the python engine, with ``pytest -m slow``.
+@pytest.mark.parametrize("multiplicity,n", [(False, 6), pytest.param(False, 7, marks=pytest.mark.slow),
+                                            (True, 5)])
 def test_paper_table_same_in_both_engines(scheduler, multiplicity, n):
     for symmetry in (True, False):
         result = assert_same_run(PAPER, n, scheduler=scheduler, multiplicity=multiplicity, symmetry=symmetry)
@@ -92,19 +94,31 @@ def test_other_agreements_same_in_both_engines(agreement, n):
         assert_same_run(PAPER, n, agreement=agreement, scheduler=scheduler)
 
 
-@pytest.mark.parametrize("chunk", range(8))
-def test_every_mutant_same_in_both_engines(chunk):
-    """All 176 single-view mutants, n <= 5, with and without multiplicity (n <= 4), SSYNC."""
-    for mutant in MUTANTS[chunk::8]:
+def assert_mutants_same_in_both_engines(mutants):
+    """n <= 5, with and without multiplicity (n <= 4), SSYNC."""
+    for mutant in mutants:
         assert_same_run(mutant.table, 5)
         assert_same_run(mutant.table, 4, multiplicity=True, symmetry=False)
 
 
+@pytest.mark.parametrize("chunk", range(2))
+def test_mutants_same_in_both_engines(chunk):
+    """Every fourth single-view mutant, 44 of the 176 (all of them with ``pytest -m slow``)."""
+    assert_mutants_same_in_both_engines(MUTANTS[::4][chunk::2])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("chunk", range(8))
+def test_every_mutant_same_in_both_engines(chunk):
+    """All 176 single-view mutants."""
+    assert_mutants_same_in_both_engines(MUTANTS[chunk::8])
+
+
 @pytest.mark.parametrize("chunk", range(4))
-def test_every_mutant_agrees_with_the_reference(chunk):
-    """All 176 single-view mutants against the reference, n <= 4 (n <= 5 for every fifth in
-    tests/test_differential.py; all of them at n <= 5 with ``pytest -m slow``)."""
-    for mutant in MUTANTS[chunk::4]:
+def test_half_the_mutants_agree_with_the_reference(chunk):
+    """88 of the 176 single-view mutants (four in every eight) against the reference, n <= 4
+    (n <= 5 for some in tests/test_differential.py; all of them at n <= 5 with ``pytest -m slow``)."""
+    for mutant in MUTANTS[chunk::8]:
         expected = reference_first_violations(mutant.table, 4)
         assert agrees(first_violations(run(mutant.table, max_robots=4, engine="compiled")), expected)
 
@@ -123,18 +137,32 @@ def _random_table(rng, changes):
     return RuleTable(f"random-{changes}", tuple(moves))
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.randoms(use_true_random=False), st.integers(1, 8),
-       st.sampled_from(["one-axis", "two-axis", "direction-only"]), st.booleans(),
-       st.sampled_from(["ssync", "fsync"]))
-def test_random_tables_agree_in_three_implementations(rng, changes, agreement, multiplicity, scheduler):
-    """Random tables (most need explicit frames): both engines write the same documents
-    and agree with the reference on every property's first violating n (n <= 4)."""
-    table = _random_table(rng, changes)
+def assert_three_implementations_agree(table, agreement, multiplicity, scheduler):
     n = 3 if agreement == "direction-only" or multiplicity else 4
     result = assert_same_run(table, n, agreement=agreement, multiplicity=multiplicity, scheduler=scheduler)
     expected = reference_first_violations(table, n, agreement, multiplicity, scheduler=scheduler)
     assert agrees(first_violations(result), expected)
+
+
+_RANDOM_RUNS = given(st.randoms(use_true_random=False), st.integers(1, 8),
+                     st.sampled_from(["one-axis", "two-axis", "direction-only"]), st.booleans(),
+                     st.sampled_from(["ssync", "fsync"]))
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@_RANDOM_RUNS
+def test_random_tables_agree_in_three_implementations(rng, changes, agreement, multiplicity, scheduler):
+    """Random tables (most need explicit frames): both engines write the same documents
+    and agree with the reference on every property's first violating n (n <= 4). Each
+    table takes seconds: 8 of them here, 25 with ``pytest -m slow``."""
+    assert_three_implementations_agree(_random_table(rng, changes), agreement, multiplicity, scheduler)
+
+
+@pytest.mark.slow
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@_RANDOM_RUNS
+def test_many_random_tables_agree_in_three_implementations(rng, changes, agreement, multiplicity, scheduler):
+    assert_three_implementations_agree(_random_table(rng, changes), agreement, multiplicity, scheduler)
 
 
 # ---------------------------------------------------------------- epochs, value by value

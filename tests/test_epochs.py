@@ -1,7 +1,8 @@
 """Exact worst-case epochs (docs/spec.md §6): the reduced computation against the naive one over
 (labelled configuration, set of robots activated in the current epoch) with every
 activation subset, on every configuration of up to 5 robots and every multiplicity
-configuration of up to 4."""
+configuration of up to 4 (the 186 of 5 robots, half a minute of the naive computation, with
+``pytest -m slow``)."""
 
 import pytest
 from reference import initial_configurations, naive_worst_epochs
@@ -31,7 +32,7 @@ def compare(table, n, multiplicity):
     return checked, reduced
 
 
-@pytest.mark.parametrize("n", range(1, 6))
+@pytest.mark.parametrize("n", [1, 2, 3, 4, pytest.param(5, marks=pytest.mark.slow)])
 def test_reduction_matches_naive_on_distinct_vertices(n):
     checked, reduced = compare(PAPER, n, multiplicity=False)
     assert checked == [1, 3, 11, 44, 186][n - 1]

@@ -18,8 +18,16 @@ from verifier.checking.batches import MODELS
 from verifier.cli import main
 from verifier.cli.explore import serve
 from verifier.errors import InputError
-from verifier.studies.explorer import (Explorer, analysis_json, canonical_key, key_of, parse_key, respond,
-                                       state_json, step_json)
+from verifier.studies.explorer import (
+    Explorer,
+    analysis_json,
+    canonical_key,
+    key_of,
+    parse_key,
+    respond,
+    state_json,
+    step_json,
+)
 from verifier.studies.state_graph import state_graph
 from verifier.traces.document import load_trace
 from verifier.world.rules import paper_table

@@ -12,6 +12,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
+from masks import without_timings
 from reference import UNDECIDED, reference_first_violations
 
 from verifier.checking.compiled_batch import allowed_components
@@ -85,7 +86,8 @@ def test_a_table_that_gathers_but_not_always_on_the_same_vertex_is_caught():
     assert a != b
     assert "violated as claimed" in replay(v.trace)
     python = run(SPLIT, max_robots=3, properties=("P5",), engine="python").violations["P5"]
-    assert python.trace == v.trace
+    # The same trace but for the start time its provenance records (a second apart, at times).
+    assert without_timings(json.dumps(python.trace)) == without_timings(json.dumps(v.trace))
     assert reference_first_violations(SPLIT, 4)["P5"] == 3
 
 

@@ -98,8 +98,10 @@ def test_the_proof_graph_of_the_paper_table():
                         "P3-livelock": ("L2", "P2"), "P4": ("P1", "L2", "P2")}
 
 
-@pytest.mark.parametrize("mutant", MUTANTS, ids=[m.label for m in MUTANTS])
-def test_cutoffs_agree_with_the_bounded_search_on_every_mutant(mutant):
+# Every fourth mutant by default; every one of them (to n = 8, which asks all that n = 7 does
+# and more) with ``pytest -m slow``.
+@pytest.mark.parametrize("mutant", MUTANTS[::4], ids=[m.label for m in MUTANTS[::4]])
+def test_cutoffs_agree_with_the_bounded_search_on_every_fourth_mutant(mutant):
     _agree(mutant.table, 7)
 
 

@@ -63,7 +63,9 @@ def _verdicts(doc: dict) -> dict:
 
 @pytest.fixture(scope="module")
 def uninterrupted():
-    return _verdicts(verifier.check("paper", max_robots=7, engine="python", batch_size=50, jobs=1).to_json())
+    # The compiled engine, which writes what the python engine does (tests/test_engines.py),
+    # the same batches included, in a fifth of the time.
+    return _verdicts(verifier.check("paper", max_robots=7, engine="compiled", batch_size=50, jobs=1).to_json())
 
 
 @pytest.mark.parametrize("signum, to_group", [(signal.SIGTERM, True), (signal.SIGHUP, False)],

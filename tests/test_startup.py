@@ -156,10 +156,12 @@ def test_output_that_cannot_be_written_is_reported_as_the_interpreter_does(tmp_p
 
 def test_exit_handlers_run_and_other_threads_are_waited_for():
     code = """
-        import atexit, sys, threading, time
+        import atexit, sys, threading
         atexit.register(print, "exit handler")
         if sys.argv[1] == "thread":
-            threading.Thread(target=lambda: (time.sleep(1.5), print("thread done"))).start()
+            # Done once the main thread has finished (not after a fixed sleep, which a busy
+            # machine's slow start outlasts): what is left is for the exit to wait for.
+            threading.Thread(target=lambda: (threading.main_thread().join(), print("thread done"))).start()
         sys.argv[1:] = ["--version"]
         from verifier.cli import entry
         entry()

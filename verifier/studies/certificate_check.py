@@ -27,8 +27,7 @@ from itertools import combinations, product
 
 from ..errors import InputError
 from ..schemas import validate
-from ..world.grid import (AGREEMENT_FRAMES, MOVE_NAMES, OFFSETS, frame_move, frame_view, parse_view_key,
-                          view_key)
+from ..world.grid import AGREEMENT_FRAMES, MOVE_NAMES, OFFSETS, frame_move, frame_view, parse_view_key, view_key
 from ..world.rules import json_document, read_text, table_document, table_of
 
 __all__ = ["Refused", "listing_digest", "check_certificate", "check_document"]

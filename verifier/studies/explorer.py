@@ -49,8 +49,16 @@ from ..traces.replay import ReplayError, replay
 from ..world.configuration import FRAME_INDEX, FRAME_NAMES, merge
 from ..world.grid import AGREEMENT_FRAMES, MOVE_NAMES, STAY, bounding_polygon, view_at, view_key
 from ..world.rules import RuleTable, json_document, table_of
-from .state_graph import (DEFAULT_MAX_STATES, FRAME_TAGS, edge_label, edge_violations, escape_edges,
-                          gathering_split, livelock_states, state_violations)
+from .state_graph import (
+    DEFAULT_MAX_STATES,
+    FRAME_TAGS,
+    edge_label,
+    edge_violations,
+    escape_edges,
+    gathering_split,
+    livelock_states,
+    state_violations,
+)
 
 __all__ = ["Explorer", "parse_key", "key_of", "canonical_key", "state_json", "state_flags", "step_json",
            "step_flags", "parse_action", "analysis_json",

@@ -90,10 +90,13 @@ def impossibility(examples_per_level: int = 3) -> dict:
         failure_kind = np.zeros(len(tables), dtype=np.int8)
         cases = [(fa, fb, d) for fa in frames for fb in frames for d in range(6)]
         for k, (fa, fb, d) in enumerate(cases):
-            outcome = run_case(tables, fa, fb, d)
-            new = (outcome != 0) & (first_failure < 0)
-            first_failure[new] = k
-            failure_kind[new] = outcome[new]
+            # Only the tables no earlier case failed (a table's first failing case is the
+            # one reported): after a few cases few are left, which makes the study ~20x faster.
+            alive = np.flatnonzero(first_failure < 0)
+            outcome = run_case(tables[alive], fa, fb, d)
+            failed = outcome != 0
+            first_failure[alive[failed]] = k
+            failure_kind[alive[failed]] = outcome[failed]
         ok = first_failure < 0
         working[level] = int(ok.sum())
         for t in np.flatnonzero(~ok)[:examples_per_level]:
