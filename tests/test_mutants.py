@@ -128,7 +128,8 @@ def test_every_option_reaches_run(monkeypatch):
                    "--properties", "L2,P1", "--engine", "python")
     assert len(calls) == 176
     assert all(c == {"max_robots": 2, "properties": ("P1", "L2"), "scheduler": "fsync", "agreement": "two-axis",
-                     "multiplicity": True, "engine": "python", "stop_when_settled": True} for c in calls)
+                     "multiplicity": True, "engine": "python", "stop_when_settled": True, "look": "atomic"}
+               for c in calls)
     assert (doc["agreement"], doc["properties"]) == ("two-axis", ["P1", "L2"])
     calls.clear()
     cli_json("--max-robots", "1")
