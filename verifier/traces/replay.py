@@ -279,20 +279,32 @@ def _events(table, swarm: AsyncSwarm, steps):
         raise ReplayError("the initial configuration is not connected")
     history, events = [swarm.copy()], []
     for k, step in enumerate(steps, 1):
-        _starts_step(k, step, swarm)
-        r, kind = step["robot"], step["event"]
-        if r >= len(swarm.positions):
-            raise ReplayError(f"step {k}: robot {r} is not one of the {len(swarm.positions)} robots")
-        if list(swarm.positions[r]) != step["vertex"] or FRAME_NAMES[swarm.frames[r]] != step["frame"]:
-            raise ReplayError(f"step {k}: robot {r} is not at {step['vertex']} with frame {step['frame']}")
+        r, kind = _event_robot(k, step, swarm)
         move = swarm.event(table, kind, r)
         if MOVE_NAMES[move] != step["move"]:
             raise ReplayError(f"step {k}: robot {r} {kind}s {MOVE_NAMES[move]}, not {step['move']}")
-        if swarm.groups() != step["configuration"]:
-            raise ReplayError(f"step {k}: the configuration after the step differs from the trace")
+        _ends_event(k, step, swarm)
         history.append(swarm.copy())
         events.append((kind, r, move))
     return history, events
+
+
+def _event_robot(k: int, step: dict, swarm) -> tuple[int, str]:
+    """The robot and the kind of event ``k``, once the step is numbered ``k``, starts
+    connected and names a robot that is where the trace says, with its frame."""
+    _starts_step(k, step, swarm)
+    r, kind = step["robot"], step["event"]
+    if r >= len(swarm.positions):
+        raise ReplayError(f"step {k}: robot {r} is not one of the {len(swarm.positions)} robots")
+    if list(swarm.positions[r]) != step["vertex"] or FRAME_NAMES[swarm.frames[r]] != step["frame"]:
+        raise ReplayError(f"step {k}: robot {r} is not at {step['vertex']} with frame {step['frame']}")
+    return r, kind
+
+
+def _ends_event(k: int, step: dict, swarm) -> None:
+    """After event ``k`` the robots are as the trace records them."""
+    if swarm.groups() != step["configuration"]:
+        raise ReplayError(f"step {k}: the configuration after the step differs from the trace")
 
 
 def event_violation(doc, table, history, events) -> bool:
@@ -375,13 +387,8 @@ def _reads(doc, table, swarm: CameraSwarm, steps):
         raise ReplayError("the initial configuration is not connected")
     history, events = [swarm.copy()], []
     for k, step in enumerate(steps, 1):
-        _starts_step(k, step, swarm)
-        r, kind = step["robot"], step["event"]
-        if r >= len(swarm.positions):
-            raise ReplayError(f"step {k}: robot {r} is not one of the {len(swarm.positions)} robots")
+        r, kind = _event_robot(k, step, swarm)
         frame = FRAME_NAMES[swarm.frames[r]]
-        if list(swarm.positions[r]) != step["vertex"] or frame != step["frame"]:
-            raise ReplayError(f"step {k}: robot {r} is not at {step['vertex']} with frame {step['frame']}")
         cell = None
         if kind == "read":
             if step.get("cell") not in MOVE_NAMES[:6]:
@@ -400,8 +407,7 @@ def _reads(doc, table, swarm: CameraSwarm, steps):
         _, move = swarm.event(table, kind, r, cell)
         if (None if move is None else MOVE_NAMES[move]) != step["move"]:
             raise ReplayError(f"step {k}: robot {r} {kind}s {move and MOVE_NAMES[move]}, not {step['move']}")
-        if swarm.groups() != step["configuration"]:
-            raise ReplayError(f"step {k}: the configuration after the step differs from the trace")
+        _ends_event(k, step, swarm)
         history.append(swarm.copy())
         events.append((kind, r, move))
     return history, events
