@@ -66,6 +66,18 @@ def test_the_papers_certificate_round_trips_through_the_cli(tmp_path):
     assert out.rstrip().endswith("bounded P5 (4945 rounds re-run)") and out.count("\n") == 1
 
 
+def test_a_file_the_tool_did_not_write_is_never_overwritten(tmp_path):
+    mine = tmp_path / "notes.json"
+    mine.write_text('{"my": "notes"}\n')
+    code, out, err = _cli("prove", "--certificate", mine, "--report-dir", tmp_path / "r")
+    assert (code, out) == (2, "") and err == f"error: {mine} exists and is not a certificate verify wrote: choose another file\n"
+    assert mine.read_text() == '{"my": "notes"}\n' and not (tmp_path / "r").exists()
+    again = tmp_path / "paper.cert.json"
+    assert _cli("prove", "--certificate", again, "--report-dir", tmp_path / "a")[0] == 0
+    assert _cli("prove", "--certificate", again, "--report-dir", tmp_path / "b")[0] == 0  # its own file: replaced
+    assert json.loads(again.read_text())["certificate"] == 1
+
+
 def test_a_digested_listing_checks_and_names_its_digest(small):
     assert small["claims"]["P1e"]["listing"] == "sha256" and small["claims"]["P1e"]["patches"] == []
     assert small["claims"]["L2"]["listing"] == "explicit"

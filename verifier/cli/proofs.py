@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from .. import prove
 from ..errors import ExitCode, InputError
+from ..studies.certificate import check_certificate_path
 from ..studies.certificate_check import check_certificate
 from .common import (
     Parser,
@@ -24,6 +25,8 @@ def cmd_prove(args) -> int:
         print(check_certificate(args.check))
         return ExitCode.HOLDS
     check_report_folder(args, "prove")
+    if args.certificate:
+        check_certificate_path(args.certificate)
     proof = prove(args.algorithm, scheduler=args.scheduler, agreement=args.agreement,
                   multiplicity=args.multiplicity)
     if args.certificate:

@@ -27,6 +27,7 @@ import hashlib
 import json
 from pathlib import Path
 
+from ..errors import InputError
 from ..models.fsync import FsyncModel
 from ..models.ssync import SsyncModel
 from ..traces.provenance import table_digest
@@ -35,7 +36,8 @@ from ..world.grid import MOVE_NAMES, view_key
 from ..world.rules import RuleTable, table_document
 from .locality import ARGUMENTS, HALF_PLANES, POTENTIALS, Patch, Verdict, escapes, outcome, plane_cases
 
-__all__ = ["FORMAT", "EXPLICIT_LIMIT", "canonical_listing", "certificate", "write_certificate"]
+__all__ = ["FORMAT", "EXPLICIT_LIMIT", "canonical_listing", "certificate", "write_certificate",
+           "check_certificate_path"]
 
 #: The certificate format's version (the document's ``certificate`` field).
 FORMAT = 1
@@ -124,5 +126,32 @@ def certificate(table: RuleTable, verdicts: dict[str, Verdict], *, scheduler: st
 
 def write_certificate(doc: dict, path: str | Path) -> None:
     """Write a certificate as compact JSON (one line: P1e's patches alone are 2,304 for the
-    paper's table, and indenting them would triple the file)."""
-    Path(path).write_text(json.dumps(doc, separators=(",", ":")) + "\n", encoding="utf-8")
+    paper's table, and indenting them would triple the file).
+
+    An existing file is replaced only when it is a certificate (a JSON object with the
+    ``certificate`` tag): a file the tool did not write is never overwritten.
+
+    Raises
+    ------
+    InputError
+        ``path`` holds something else.
+    """
+    path = Path(path)
+    check_certificate_path(path)
+    path.write_text(json.dumps(doc, separators=(",", ":")) + "\n", encoding="utf-8")
+
+
+def check_certificate_path(path: str | Path) -> None:
+    """Refuse (``InputError``) a path that holds a file other than a certificate: checked by
+    ``verify prove --certificate`` before it proves anything, and again when it writes."""
+    path = Path(path)
+    if path.exists() and not _is_certificate(path):
+        raise InputError(f"{path} exists and is not a certificate verify wrote: choose another file")
+
+
+def _is_certificate(path: Path) -> bool:
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return False
+    return isinstance(doc, dict) and "certificate" in doc
