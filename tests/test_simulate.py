@@ -1,7 +1,7 @@
 """verify simulate (verifier/studies/simulate.py): mutants that break P1 or deadlock are caught at
-n = 50, the paper's table shows no violation, every witness and violation replays, the array checks
-agree with the local predicates on small swarms, the same seed gives the same JSON, bad input
-exits 2."""
+n = 50 (under SSYNC and ASYNC), the paper's table shows no violation, every witness and violation
+replays, the array checks agree with the local predicates (ASYNC: with the ASYNC model's checks) on
+small swarms, the same seed gives the same JSON, bad input exits 2."""
 
 import io
 import json
@@ -12,10 +12,11 @@ import pytest
 
 from verifier.cli import main
 from verifier.errors import InputError
+from verifier.models.asynchronous import IDLE, AsyncModel
 from verifier.properties import local
 from verifier.schemas import validate
 from verifier.studies.mutants import single_view_mutants
-from verifier.studies.simulate import Kernel, Run, lost_neighbour, named_start, random_start, simulate
+from verifier.studies.simulate import AsyncRun, Kernel, Run, lost_neighbour, named_start, random_start, simulate
 from verifier.traces.document import load_trace
 from verifier.traces.replay import replay
 from verifier.world.grid import OFFSETS, S, is_connected
@@ -87,6 +88,100 @@ def test_greedy_slow_attains_n_minus_1_on_the_diagonal_line():
     greedy = simulate(paper_table(), robots=30, starts="diagonal", runs=1, adversary="greedy-slow").document
     rand = simulate(paper_table(), robots=30, starts="diagonal", runs=1, adversary="random").document
     assert greedy["max_epochs"] == 29 > rand["max_epochs"]
+
+
+@pytest.mark.parametrize("label, prop, kind", [
+    ("100000: stay -> S", "P1", "disconnection"),
+    ("000100: S -> stay", "P3", "deadlock"),
+])
+def test_broken_mutants_are_caught_at_n_50_under_async_and_their_traces_replay(label, prop, kind):
+    found = simulate(_mutant(label), robots=50, runs=2, seed=0, scheduler="async", max_steps=20_000)
+    doc = found.document
+    validate(doc, "simulation", "simulate.json")
+    assert doc["status"] == "violated" and doc["scheduler"] == "async"
+    v = _violations(doc)[prop]
+    assert v["kind"] == kind
+    trace = found.traces[v["trace"]]
+    assert trace["scheduler"] == "async" and trace["n"] == 50
+    assert all(step["event"] in ("look", "move") for step in trace["steps"])
+    assert "violated as claimed" in replay(trace)
+
+
+def test_async_runs_of_the_papers_table_at_n_50_hold_and_the_witness_replays(tmp_path):
+    code, out, err = _cli("simulate", "--scheduler", "async", "--robots", 50, "--runs", 2,
+                          "--report-dir", tmp_path, "--json")
+    assert code == 0, err
+    doc = json.loads(out)
+    validate(doc, "simulation", "simulate.json")
+    assert doc["status"] == "holds" and doc["scheduler"] == "async" and doc["violations"] == []
+    witness = doc["witness"]
+    assert 0 < witness["epochs"] == doc["max_epochs"] <= 2 * 50
+    trace = load_trace(tmp_path / witness["trace"])
+    assert [[s["event"], s["robot"]] for s in trace["steps"]] == witness["schedule"]
+    assert witness["rounds"] == len(trace["steps"]) and trace["steps"][-1]["epoch"] == witness["epochs"]
+    code, out, _ = _cli("replay", tmp_path / witness["trace"])
+    assert code == 0 and f"gathers in epoch {witness['epochs']} as claimed" in out
+
+
+def test_the_async_slow_adversaries_attain_n_minus_1_on_the_diagonal_line():
+    greedy = simulate(paper_table(), robots=30, starts="diagonal", runs=1, scheduler="async",
+                      adversary="greedy-slow")
+    beam = simulate(paper_table(), robots=12, starts="diagonal", runs=1, scheduler="async", adversary="beam", beam=2)
+    rand = simulate(paper_table(), robots=30, starts="diagonal", runs=1, scheduler="async").document
+    assert greedy.document["max_epochs"] == 29 > rand["max_epochs"]
+    assert beam.document["max_epochs"] == 11
+    for found in (greedy, beam):
+        assert "as claimed" in replay(found.traces[found.document["witness"]["trace"]])
+
+
+def _async_state(run: AsyncRun):
+    """The run's configuration as the ASYNC model's groups (c, h, 8*frame + recorded move, count),
+    and the group of each robot."""
+    keys = list(zip(run.c.tolist(), run.h.tolist(), (8 * run.frames + run.pending).tolist()))
+    order = sorted(set(keys))
+    return [(*k, keys.count(k)) for k in order], [order.index(k) for k in keys]
+
+
+def test_the_async_checks_agree_with_the_async_model_on_small_swarms():
+    """Every event of random ASYNC runs of n = 4 and 7 under every mutant: what a Move is found
+    to violate against verifier.models.asynchronous.AsyncModel's step checks (and deadlocks
+    against its state check) over groups."""
+    rng = np.random.default_rng(3)
+    compared = {"P1e": 0, "L3": 0, "L4": 0, "L5": 0, "L6": 0, "P3": 0}
+    assert IDLE == 7
+    for m in single_view_mutants(paper_table()):
+        kernel, model = Kernel(m.table), AsyncModel(m.table)
+        checks = {prop: check for prop, _, _, check in model.step_checks}
+        for n in (4, 7):
+            cells, frames = random_start(n, rng, "one-axis")
+            run = AsyncRun(kernel, np.array([x for x, _ in cells]), np.array([y for _, y in cells]), frames)
+            for _ in range(40):
+                if run.stopped == "disconnection":  # not expanded: no deadlock, no step (docs/spec.md §7)
+                    break
+                state, group = _async_state(run)
+                deadlock = not model.gathered(state) and not model.successors(state)
+                assert (run.stopped == "deadlock") == deadlock, (m.label, state)
+                compared["P3"] += deadlock
+                if run.done:
+                    break
+                useful = ~run.woken | ~run.idle | (run.look.move != 6)
+                r = int(rng.choice(np.flatnonzero(useful)))
+                moving = not run.idle[r]
+                before = set(run.findings)
+                if moving:
+                    ctx = model.context(state)
+                    action = ("move", group[r])
+                    after = model.after(state, ctx.moves, action)
+                    expected = {p for p, check in checks.items() if check(ctx, action, after)}
+                run.event(r)
+                if moving:
+                    if run.stopped == "disconnection":
+                        expected -= {"L4", "L5"}  # the run ends at the disconnection, as under SSYNC
+                    new = set(run.findings) - before - {"P1", "P2", "P3"}
+                    assert new == expected - before, (m.label, state, r)
+                    for p in new:
+                        compared[p] += 1
+    assert all(compared.values()), compared  # each check was seen to fire
 
 
 def test_fsync_runs_every_robot_every_round():
@@ -188,7 +283,7 @@ def test_a_lone_robot_that_moves_away_breaks_p1e_in_the_array_check():
     (("--robots", 10, "--adversary", "lazy"), "'lazy' is not one of random, greedy-slow, beam"),
     (("--robots", 10, "--adversary", "beam", "0"), "--adversary beam: 0 is not positive"),
     (("--robots", 10, "--adversary", "random", "3"), "--adversary random takes no width"),
-    (("--robots", 10, "--scheduler", "async"), "invalid choice: 'async'"),
+    (("--robots", 10, "--scheduler", "centralized"), "invalid choice: 'centralized'"),
     (("--robots", 10, "--starts", "no-such-file"), "neither random, line, diagonal nor a file"),
     (("--runs", 2), "--robots N is required with --starts random"),
 ])

@@ -74,14 +74,15 @@ def simulate_parser() -> Parser:
     p.add_argument("--seed", type=_seed, default=0, metavar="S",
                    help="the seed of every random choice (default 0): the same seed gives the same runs and the same JSON")
     p.add_argument("--adversary", nargs="+", default=["random"], metavar=("random|greedy-slow|beam", "K"),
-                   help="random: a uniformly random non-empty subset each round; greedy-slow: the free "
-                        "stayers and one mover per round, keeping the top layer high; beam K: a beam "
-                        "search over epochs keeping the K slowest (K defaults to 4)")
+                   help="random: a uniformly random non-empty subset each round (ASYNC: a uniformly random "
+                        "event among those that change something); greedy-slow: the free stayers and one "
+                        "mover per round (ASYNC: its Look and Move), keeping the top layer high; beam K: a "
+                        "beam search over epochs keeping the K slowest (K defaults to 4)")
     scheduler_option(p, SCHEDULERS)
     agreement_option(p)
     algorithm_option(p)
     p.add_argument("--max-steps", type=_bounded(MAX_STEPS), default=100_000, metavar="M",
-                   help="rounds per run before it is given up as not gathered (exit 3)")
+                   help="rounds (ASYNC: events) per run before it is given up as not gathered (exit 3)")
     report_options(p, "simulate.json and the traces (simulate/*.json)")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     return p
@@ -128,7 +129,8 @@ def _text(doc: dict, report_dir: str) -> str:
         lines.append(f"{v['property']} violated ({v['kind']}): {v['description']}; {v['runs_violating']} "
                      f"run(s), the shortest in run {v['run']}: {Path(report_dir) / v['trace']}")
     if doc["unfinished"]:
-        lines.append(f"{len(doc['unfinished'])} run(s) did not gather within {doc['max_steps']} rounds: "
+        unit = "events" if doc["scheduler"] == "async" else "rounds"
+        lines.append(f"{len(doc['unfinished'])} run(s) did not gather within {doc['max_steps']} {unit}: "
                      f"{', '.join(map(str, doc['unfinished'][:10]))}")
     if doc["interrupted"]:
         lines.append("interrupted: the runs done are reported")

@@ -59,15 +59,17 @@ P5 can be judged across them.
 from __future__ import annotations
 
 import hashlib
+from collections import Counter
 from dataclasses import dataclass, field
 from typing import Callable, Iterable
 
 import numpy as np
 
 from ..errors import InputError
+from ..models.asynchronous import AsyncModel
 from ..models.ssync import SsyncModel
 from ..properties.catalog import PROPERTIES
-from ..traces.document import Swarm, build_trace
+from ..traces.document import AsyncSwarm, Swarm, build_trace
 from ..traces.provenance import table_digest
 from ..traces.replay import ReplayError, replay
 from ..world.configuration import FRAME_INDEX, FRAME_NAMES
@@ -75,20 +77,27 @@ from ..world.grid import AGREEMENT_FRAMES, OFFSETS, STAY, S, frame_move, frame_v
 from ..world.rules import RuleTable, is_extreme
 from .promela import parse_configuration
 
-__all__ = ["ADVERSARIES", "STARTS", "SCHEDULERS", "Kernel", "Look", "Run", "random_start", "named_start",
-           "file_start", "simulate", "Simulation"]
+__all__ = ["ADVERSARIES", "STARTS", "SCHEDULERS", "Kernel", "Look", "Run", "AsyncRun", "random_start",
+           "named_start", "file_start", "simulate", "Simulation"]
 
 ADVERSARIES = ("random", "greedy-slow", "beam")
 STARTS = ("random", "line", "diagonal")
-#: ASYNC is not simulated (yet): its runs are events, not rounds.
-SCHEDULERS = ("ssync", "fsync")
+SCHEDULERS = ("ssync", "fsync", "async")
 
 _BY_ID = {p.id: p for p in PROPERTIES}
-#: Each (property, kind)'s description, as the exhaustive search words it.
-_TEXT = {(p, k): text for p, k, text, _ in SsyncModel.state_checks + SsyncModel.step_checks}
-_TEXT[("P1", "disconnection")] = "the visibility graph becomes disconnected"
-_TEXT[("P2", "escape")] = "a robot leaves the bounding polygon of the initial configuration"
-_TEXT[("P3", "livelock")] = "a fair cycle: the configuration returns, up to translation, after every robot acted"
+_SHARED_TEXT = {("P1", "disconnection"): "the visibility graph becomes disconnected",
+                ("P2", "escape"): "a robot leaves the bounding polygon of the initial configuration"}
+#: Each scheduler's (property, kind) descriptions, as the exhaustive search words them.
+_TEXT = {
+    "ssync": {**{(p, k): text for p, k, text, _ in SsyncModel.state_checks + SsyncModel.step_checks},
+              **_SHARED_TEXT,
+              ("P3", "livelock"): "a fair cycle: the configuration returns, up to translation, after every robot acted"},
+    "async": {**{(p, k): text for p, k, text, _ in AsyncModel.state_checks + AsyncModel.step_checks},
+              **_SHARED_TEXT,
+              ("P3", "livelock"): "a fair cycle: the configuration and the recorded moves return, up to "
+                                  "translation, after every robot completed a cycle"},
+}
+_TEXT["fsync"] = _TEXT["ssync"]
 
 #: A vertex's key is ``c * _KEY + h``: one-to-one while ``|h| < 2**31``, and a neighbour's key
 #: is the key plus a constant per direction.
@@ -209,11 +218,13 @@ def lost_neighbour(look: Look, woken: np.ndarray) -> bool:
     return bool((there & far).any())
 
 
-def _digest(c: np.ndarray, h: np.ndarray, frames: np.ndarray) -> bytes:
-    """The configuration with frames up to translation (replay's normal form, as bytes)."""
+def _digest(c: np.ndarray, h: np.ndarray, frames: np.ndarray, pending: np.ndarray | None = None) -> bytes:
+    """The configuration with frames (and ASYNC's recorded moves, 0..5 or :data:`_IDLE`) up to
+    translation (replay's normal form, as bytes)."""
     h0 = h.min()
     c0 = c[h == h0].min()
-    keys = np.sort(((c - c0) * _KEY + (h - h0)) * 4 + frames)
+    keys = ((c - c0) * _KEY + (h - h0)) * 4 + frames
+    keys = np.sort(keys if pending is None else keys * 8 + pending)
     return hashlib.blake2b(keys.tobytes(), digest_size=16).digest()
 
 
@@ -251,7 +262,7 @@ class Run:
         self._check_state()
 
     def copy(self) -> "Run":
-        other = object.__new__(Run)
+        other = object.__new__(type(self))
         other.__dict__.update(self.__dict__)
         other.c, other.h = self.c.copy(), self.h.copy()
         other.rounds, other.moving, other.seen = list(self.rounds), list(self.moving), dict(self.seen)
@@ -337,6 +348,130 @@ class Run:
         return int(self.c[0]), int(self.h[0])
 
 
+#: No recorded move (:data:`verifier.models.asynchronous.IDLE`, which is not a direction).
+_IDLE = 7
+
+
+class AsyncRun(Run):
+    """One ASYNC run (docs/spec.md §5 ``async``, :mod:`verifier.models.asynchronous`): events,
+    one robot each. An idle robot Looks: it records the move its table gives for the view it
+    sees now (``stay`` leaves it idle and completes its cycle); a robot with a recorded move
+    Moves: it performs it, however the configuration changed since its Look, and completes
+    its cycle. ``rounds`` holds the events ``(kind, robot)``; an epoch ends at the first event
+    by which every robot completed a cycle since it began (:func:`verifier.traces.document.event_epochs`,
+    :mod:`verifier.models.async_epochs`), ``woken`` marking those that did.
+
+    The checks are :class:`~verifier.models.asynchronous.AsyncModel`'s and replay's: P3 on
+    every configuration (gathered: one vertex and no recorded move; a deadlock: no recorded
+    move and every Look sees ``stay``; a gathered configuration where a Look would record a
+    move), and at every Move, from the configuration it happens in, P1e, L3 (the mover on
+    ``e_l`` or ``e_r`` and not extreme now), L4, L5, L6 (the lowest robot of ``e_l`` or
+    ``e_r`` performing its own S) and P2, P1 after a Move that breaks P1e. L2 speaks of
+    rounds and is not checked. A fair lasso: the configuration with its recorded moves met
+    again, right after a Move, after events in which every robot completed a cycle and one
+    moved."""
+
+    def __init__(self, kernel: Kernel, c, h, frames, findings: dict | None = None):
+        self.pending = np.full(len(c), _IDLE, dtype=np.int64)
+        self.occupied = Counter(zip(c.tolist(), h.tolist()))
+        super().__init__(kernel, c, h, frames, "async", findings)
+        self.seen = {_digest(c, h, frames, self.pending): 0}
+
+    def copy(self) -> "AsyncRun":
+        other = super().copy()
+        other.pending, other.occupied = self.pending.copy(), Counter(self.occupied)
+        return other
+
+    @property
+    def idle(self) -> np.ndarray:
+        return self.pending == _IDLE
+
+    def _check_state(self) -> None:
+        look = self.look
+        if look.gathered and self.idle.all():
+            moving = look.move != STAY
+            if moving.any():
+                self._found("P3", "gathered-moves", ("look", _first(moving)))
+            # The gathering event is a Move, which completed its robot: none is marked only
+            # when that Move ended the epoch and the counter has moved on.
+            self.epochs = 0 if not self.rounds else self.epoch if self.woken.any() else self.epoch - 1
+        elif self.idle.all() and (look.move == STAY).all():
+            self._found("P3", "deadlock")
+            self.stopped = "deadlock"
+
+    def _completed(self, r: int) -> None:
+        self.last_woken[r] = len(self.rounds)
+        self.woken[r] = True
+        if self.woken.all():
+            self.epoch += 1
+            self.woken[:] = False
+
+    def event(self, r: int) -> None:
+        """Robot ``r``'s next event: a Look when it is idle, else its Move."""
+        if self.pending[r] == _IDLE:
+            self.look_at(r)
+        else:
+            self.move(r)
+
+    def look_at(self, r: int) -> None:
+        """Robot ``r`` (idle) Looks: nothing else changes, nothing is checked."""
+        self.rounds.append(("look", r))
+        self.moving.append(self.moving[-1])
+        m = int(self.look.move[r])
+        if m == STAY:
+            self._completed(r)
+        else:
+            self.pending[r] = m
+
+    def move(self, r: int) -> None:
+        """Robot ``r`` performs its recorded move, then the step checks (class docstring)."""
+        look, before = self.look, _bounds(self.c, self.h)
+        m, was = int(self.pending[r]), (int(self.c[r]), int(self.h[r]))
+        self.rounds.append(("move", r))
+        self.moving.append(self.moving[-1] + 1)
+        # P1e: a robot within one hop (on the mover's vertex or a neighbour) ends two away.
+        lost = self.occupied[was] > 1 and _FAR[6, m, STAY]
+        for d, (dc, dh) in enumerate(OFFSETS[:6]):
+            lost = lost or (self.occupied[(was[0] + dc, was[1] + dh)] > 0 and _FAR[d, m, STAY])
+        edge = was[0] in (before[0], before[1])
+        if edge and not look.extreme[r]:
+            self._found("L3", "edge-moves")
+        if edge and was[1] == self.h[self.c == was[0]].min() and m == self.kernel.frame_moves[self.frames[r], S]:
+            self._found("L6", "lowest-to-v1")
+        new = (was[0] + OFFSETS[m][0], was[1] + OFFSETS[m][1])
+        self.c[r], self.h[r] = new
+        self.occupied[was] -= 1
+        self.occupied[new] += 1
+        self.pending[r] = _IDLE
+        self._completed(r)
+        if lost:
+            self._found("P1e", "lost-neighbour")
+            if not is_connected(zip(self.c.tolist(), self.h.tolist())):
+                # As under SSYNC, only a Move that breaks P1e can disconnect the swarm.
+                self._found("P1", "disconnection")
+                self.stopped = "disconnection"
+                return
+        after = _bounds(self.c, self.h)
+        if any(e0 == e1 and d1 > d0 for e0, e1, d0, d1 in ((before[0], after[0], before[2], after[2]),
+                                                          (before[1], after[1], before[3], after[3]))):
+            self._found("L4", "depth-increase")
+        if after[1] - after[0] > before[1] - before[0]:
+            self._found("L5", "width-increase")
+        c0, c1, h0, h1 = self.polygon
+        c, h = new
+        if c < c0 or c > c1 or h > h1 or h < h0 - (c - c0) or h < h0 - (c1 - c):
+            self._found("P2", "escape")
+        self.look = self.kernel.look(self.c, self.h, self.frames)
+        self._check_state()
+        if self.done:
+            return
+        t = len(self.rounds)
+        back = self.seen.setdefault(_digest(self.c, self.h, self.frames, self.pending), t)
+        if back < t and self.last_woken.min() > back and self.moving[t] > self.moving[back]:
+            self._found("P3", "livelock", loop_back_to=back)
+            self.stopped = "livelock"
+
+
 # ---------------------------------------------------------------- adversaries
 
 def _random_round(run: Run, rng) -> np.ndarray:
@@ -382,8 +517,40 @@ def _slowest(run: Run, movers: np.ndarray, rng) -> int:
     return int(choices[rng.integers(len(choices))]) if len(choices) > 1 else int(choices[0])
 
 
+def _random_event(run: AsyncRun, rng) -> None:
+    """A uniformly random event among those that change something: a Move, a Look that
+    records a move, and a Look that sees ``stay`` by a robot yet to complete a cycle this
+    epoch (another such Look changes nothing, and is never drawn)."""
+    useful = ~run.woken | ~run.idle | (run.look.move != STAY)
+    robots = np.flatnonzero(useful)
+    run.event(int(robots[rng.integers(len(robots))]))
+
+
+def _free_and_one_event(run: AsyncRun, pick) -> None:
+    """ASYNC's counterpart of :func:`_free_and_one`: every robot yet to complete a cycle this
+    epoch whose Look sees ``stay`` Looks (free), then the one mover ``pick`` chooses among
+    those yet to complete one Looks and Moves at once. These adversaries leave no move
+    recorded between two calls."""
+    fresh = ~run.woken & run.idle
+    stays = run.look.move == STAY
+    for r in np.flatnonzero(fresh & stays):
+        run.look_at(int(r))
+    movers = np.flatnonzero(fresh & ~stays)
+    if len(movers):
+        r = pick(run, movers)
+        run.look_at(r)
+        run.move(r)
+
+
 def _advance(run: Run, adversary: str, rng) -> None:
-    if run.scheduler == "fsync":
+    if run.scheduler == "async":
+        if adversary == "random":
+            _random_event(run, rng)
+        elif adversary == "greedy-slow":
+            _free_and_one_event(run, lambda r, movers: _slowest(r, movers, rng))
+        else:  # a beam's random continuation
+            _free_and_one_event(run, lambda r, movers: int(movers[rng.integers(len(movers))]))
+    elif run.scheduler == "fsync":
         run.step(np.ones(run.n, dtype=bool))
     elif adversary == "random":
         run.step(_random_round(run, rng))
@@ -420,7 +587,7 @@ def _beam_run(run: Run, width: int, rng, max_steps: int) -> Run:
                 else:
                     children.append(child)
         kept, seen = [], set()
-        for child in sorted(children, key=Run.slowness, reverse=True):
+        for child in sorted(children, key=lambda child: child.slowness(), reverse=True):
             key = _digest(child.c, child.h, child.frames)
             if key not in seen and len(kept) < width:
                 seen.add(key)
@@ -505,8 +672,9 @@ class Simulation:
         return self.document["status"]
 
 
-def _rounds_lists(rounds) -> list[list[int]]:
-    return [r.tolist() for r in rounds]
+def _rounds_lists(rounds) -> list[list]:
+    """Rounds as lists of robots; ASYNC events as ``[kind, robot]``."""
+    return [list(r) if isinstance(r, tuple) else r.tolist() for r in rounds]
 
 
 def simulate(table: RuleTable, *, robots: int | None, starts: str = "random", runs: int = 10, seed: int = 0,
@@ -543,7 +711,7 @@ def simulate(table: RuleTable, *, robots: int | None, starts: str = "random", ru
                                 np.array([h for _, h in cells], dtype=np.int64), frames)
             c, h, frames = starts_of[s]
             rng = np.random.default_rng([seed, 1, i])
-            run = Run(kernel, c, h, frames, scheduler)
+            run = AsyncRun(kernel, c, h, frames) if scheduler == "async" else Run(kernel, c, h, frames, scheduler)
             if adversary == "beam" and scheduler != "fsync":
                 run = _beam_run(run, beam, rng, max_steps)
             else:
@@ -555,9 +723,10 @@ def simulate(table: RuleTable, *, robots: int | None, starts: str = "random", ru
                    runs_per_start, starts_of, results, interrupted)
 
 
-def _start_swarm(start) -> Swarm:
+def _start_swarm(start, scheduler: str) -> Swarm:
+    """The labelled robots of a start (under ASYNC each idle: no move recorded)."""
     c, h, frames = start
-    return Swarm(list(zip(c.tolist(), h.tolist())), frames.tolist())
+    return (AsyncSwarm if scheduler == "async" else Swarm)(list(zip(c.tolist(), h.tolist())), frames.tolist())
 
 
 def _report(table, scheduler, agreement, n, starts, runs, seed, adversary, beam, max_steps, runs_per_start,
@@ -574,6 +743,7 @@ def _report(table, scheduler, agreement, n, starts, runs, seed, adversary, beam,
         traces[path] = doc
         return path
 
+    text = _TEXT[scheduler]
     # Per property, the shortest violation over the runs (the earliest run among equals).
     chosen: dict[str, tuple] = {}
     counts: dict[str, int] = {}
@@ -585,9 +755,9 @@ def _report(table, scheduler, agreement, n, starts, runs, seed, adversary, beam,
     violations = []
     for prop in [p.id for p in PROPERTIES if p.id in chosen]:
         i, s, f = chosen[prop]
-        path = trace(f"{prop}-run{i}", prop=_BY_ID[prop], kind=f.kind, description=_TEXT[(prop, f.kind)],
-                     start=_start_swarm(starts_of[s]), rounds=_rounds_lists(f.rounds), loop_back_to=f.loop_back_to)
-        violations.append({"property": prop, "kind": f.kind, "description": _TEXT[(prop, f.kind)], "run": i,
+        path = trace(f"{prop}-run{i}", prop=_BY_ID[prop], kind=f.kind, description=text[(prop, f.kind)],
+                     start=_start_swarm(starts_of[s], scheduler), rounds=_rounds_lists(f.rounds), loop_back_to=f.loop_back_to)
+        violations.append({"property": prop, "kind": f.kind, "description": text[(prop, f.kind)], "run": i,
                            "rounds": len(f.rounds), "runs_violating": counts[prop], "trace": path})
     # P5: two runs from one start that gather on different vertices (the first pair met).
     points: dict[int, dict] = {}
@@ -602,7 +772,7 @@ def _report(table, scheduler, agreement, n, starts, runs, seed, adversary, beam,
             text = (f"two schedules from one start gather on different vertices, ({p[0]},{p[1]}) and "
                     f"({q[0]},{q[1]})")
             path = trace(f"P5-run{i0}-run{i1}", prop=_BY_ID["P5"], kind="two-points", description=text,
-                         start=_start_swarm(starts_of[s]), rounds=_rounds_lists(r0.rounds),
+                         start=_start_swarm(starts_of[s], scheduler), rounds=_rounds_lists(r0.rounds),
                          other=_rounds_lists(r1.rounds))
             violations.append({"property": "P5", "kind": "two-points", "description": text, "run": i1,
                                "rounds": len(r1.rounds), "runs_violating": 2, "trace": path})
@@ -617,7 +787,7 @@ def _report(table, scheduler, agreement, n, starts, runs, seed, adversary, beam,
         description = (f"the most epochs over {len(results)} simulated runs ({adversary} adversary): "
                        f"gathering in epoch {max_epochs}")
         path = trace("witness", prop=_BY_ID["P4"], kind=kind, description=description,
-                     start=_start_swarm(starts_of[s]), rounds=_rounds_lists(run.rounds), epochs=max_epochs)
+                     start=_start_swarm(starts_of[s], scheduler), rounds=_rounds_lists(run.rounds), epochs=max_epochs)
         c, h, frames = starts_of[s]
         witness = {"run": i, "epochs": max_epochs, "rounds": len(run.rounds),
                    "start": [[a, b, FRAME_NAMES[f]] for a, b, f in zip(c.tolist(), h.tolist(), frames.tolist())],
