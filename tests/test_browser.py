@@ -1,8 +1,8 @@
 """The pages the tool writes, rendered by a real browser (issue #23): Playwright drives Debian's
 Chromium (``executable_path``: Playwright's own browser download is not reachable) over
 ``index.html``, ``verify show --html``, ``verify graph --format html`` and ``verify explore``'s
-page (served on an ephemeral port), and the tests assert on what is drawn and what clicking
-does, where the static parses in tests/test_html.py cannot look.
+page (served on an ephemeral port; its state graph view too), and the tests assert on what is
+drawn and what clicking does, where the static parses in tests/test_html.py cannot look.
 
 Without Playwright or Chromium every test here skips, saying how to install them. With
 ``VERIFIER_SCREENSHOTS=DIR`` set, each test also saves its page as ``DIR/<name>.png`` for the
@@ -284,4 +284,43 @@ def test_explore_draws_a_start_by_clicking_vertices(opened, explorer_url):
     page.click("#use")
     page.wait_for_selector("#robots tbody tr:nth-child(3)")
     assert page.locator("#path li").count() == 1 and fragment(page)["k"] == page.locator("#canonical").inner_text()
+    assert view.problems == []
+
+
+def test_explore_opens_the_state_graph_and_jumps_to_a_node(opened, explorer_url):
+    if shutil.which("dot") is None:
+        pytest.skip("no Graphviz dot on this machine: apt-get install graphviz to run this test")
+    view = opened(explorer_url + "#s=ssync&a=one-axis&t=0&k=0,0;0,2;1,1;1,3")
+    page = view.page
+    page.wait_for_selector("#robots tbody tr")
+    canonical = page.locator("#canonical").inner_text()
+    page.click("#graph")
+    page.wait_for_selector("#graphview g[data-key]")
+    nodes = page.locator("#graphview g[data-key]")
+    assert nodes.count() == 9  # as verify graph draws this start (test_graph_html_...)
+    svgs = view.svgs()
+    assert len(svgs) == 2  # the grid and the graph
+    assert_drawn(svgs)
+    current = page.locator("#graphview g.current")
+    assert current.count() == 1 and current.get_attribute("data-key") == canonical
+    assert current.get_attribute("data-node") == "s0"  # the start
+    assert "laid out by Graphviz dot; the current state is s0." in page.locator("#graphinfo").inner_text()
+    # The highlight shows: the current state's box is drawn in the page's blue.
+    assert current.locator(":scope > rect").evaluate("r => getComputedStyle(r).stroke") == "rgb(44, 111, 187)"
+    target = nodes.nth(nodes.count() - 1)
+    key, node = target.get_attribute("data-key"), target.get_attribute("data-node")
+    assert key != canonical
+    target.click()
+    page.wait_for_selector("#path li:nth-child(2).current")
+    assert fragment(page)["k"] == key == page.locator("#canonical").inner_text()
+    assert page.locator("#path li.current").inner_text() == f"jump to {node} of the state graph: {key}"
+    assert page.locator("#path li.jump").count() == 1
+    assert current.count() == 1 and current.get_attribute("data-key") == key
+    assert f"the current state is {node}." in page.locator("#graphinfo").inner_text()
+    # P2 is not judged across a jump: where the path put the robots is not known.
+    assert page.locator("#properties tr[data-property=P2] td:nth-child(3)").inner_text() == "-"
+    assert not_blank(view.screenshot("explore-graph"))
+    page.click("#back")
+    page.wait_for_selector("#path li:nth-child(1).current")
+    assert current.get_attribute("data-key") == canonical
     assert view.problems == []

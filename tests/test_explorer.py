@@ -3,6 +3,7 @@ themselves, and a real server on an ephemeral port (the page itself: tests/test_
 
 import json
 import re
+import shutil
 import subprocess
 import sys
 import threading
@@ -16,12 +17,13 @@ from hypothesis import strategies as st
 
 from verifier.checking.batches import MODELS
 from verifier.cli import main
-from verifier.cli.explore import serve
+from verifier.cli.explore import draw_graph, serve
 from verifier.errors import InputError
 from verifier.studies.explorer import (
     Explorer,
     analysis_json,
     canonical_key,
+    graph_json,
     key_of,
     parse_key,
     respond,
@@ -149,6 +151,24 @@ def test_the_analysis_agrees_with_verify_graph():
     assert not small["complete"] and "more than 3 states" in small["note"]
 
 
+@pytest.mark.parametrize("scheduler", ["ssync", "async"])
+def test_the_graph_is_verify_graphs_with_the_canonical_key_of_every_state(scheduler):
+    m = model(scheduler)
+    answer = graph_json(m, parse_key(m, SQUARE), max_states=2000)
+    sg = state_graph(PAPER, [(0, 0), (0, 2), (1, 1), (1, 3)], scheduler)
+    assert answer["states"] == len(answer["nodes"]) == sg.digraph.graph["states"]
+    assert answer["transitions"] == sg.digraph.graph["transitions"]
+    assert [n["id"] for n in answer["nodes"]] == list(sg.digraph.nodes)
+    # Each node's key is the canonical key of its state: the page's URL for it.
+    keys = [n["key"] for n in answer["nodes"]]
+    assert keys == [canonical_key(m, s) for s in sg.explored.states] and len(set(keys)) == len(keys)
+    assert all(canonical_key(m, parse_key(m, k)) == k for k in keys)
+    assert answer["nodes"][0]["initial"] and keys[0] == canonical_key(m, parse_key(m, SQUARE))
+    assert answer["svg"] is None  # no drawer given: the server gives one
+    with pytest.raises(InputError, match="more than 3 states are reachable"):
+        graph_json(m, parse_key(m, SQUARE), max_states=3)
+
+
 def test_the_analysis_finds_a_deadlock():
     table = PAPER.with_move("000100", "stay", mirror=False)  # the top robot of a line of two never moves
     m = model(table=table)
@@ -240,12 +260,48 @@ def test_the_server_answers_a_state_and_its_steps(server):
     ("/api/step?k=0,0;0,2&act=3:1", "group 3 does not exist"),
     ("/api/step?k=0,0;0,2", "act: missing"),
     ("/api/state?k=%ff", "is not C,H"),
+    ("/api/graph?k=0,1", "c + h is odd"),
+    ("/api/graph", "k: missing"),
+    ("/api/graph?k=0,0;0,2!S&s=async", "the start has a recorded move"),
 ])
 def test_the_server_refuses_bad_input_with_one_line(server, request_path, message):
     status, body, kind = get(server + request_path)
     assert status == 400 and kind == "application/json"
     error = json.loads(body)["error"]
     assert message in error and "\n" not in error and "Traceback" not in error
+
+
+def test_the_server_draws_the_state_graph_with_a_key_on_every_node(server):
+    status, body, kind = get(f"{server}/api/graph?k={quote(SQUARE)}")
+    assert status == 200 and kind == "application/json"
+    answer = json.loads(body)
+    assert answer["states"] == 9 and answer["layout"] in ("dot", "levels")
+    drawn = re.findall(r'<g data-node="(s[0-9]+)" data-key="([^"]*)">', answer["svg"])
+    assert drawn == [(n["id"], n["key"]) for n in answer["nodes"]]
+    # Every key opens its state, canonical as it is.
+    for node in answer["nodes"]:
+        status, body, _ = get(f"{server}/api/state?k={quote(node['key'])}")
+        assert status == 200 and json.loads(body)["canonical"] == node["key"]
+
+
+def test_the_server_refuses_a_graph_above_max_states_with_one_line():
+    srv = serve(Explorer(PAPER, max_states=5), 0)
+    threading.Thread(target=srv.serve_forever, daemon=True).start()
+    try:
+        status, body, kind = get(f"http://127.0.0.1:{srv.server_address[1]}/api/graph?k={quote(SQUARE)}")
+    finally:
+        srv.shutdown()
+        srv.server_close()
+    assert status == 400 and kind == "application/json"
+    assert json.loads(body) == {"error": "graph: more than 5 states are reachable from the start "
+                                         "(verify explore --max-states raises the cap)"}
+
+
+def test_draw_graph_lays_out_with_dot_when_installed():
+    m = model()
+    answer = graph_json(m, parse_key(m, SQUARE), 2000, draw_graph)
+    assert answer["layout"] == ("dot" if shutil.which("dot") else "levels")
+    assert answer["svg"].startswith("<svg") and answer["svg"].count("data-key=") == 9
 
 
 def test_the_server_refuses_a_bad_trace_and_opens_a_good_one(server, async_trace):

@@ -16,8 +16,9 @@ from urllib.parse import urlsplit
 
 from .. import RuleTable
 from ..errors import ExitCode, InputError
+from ..reports.graph_drawing import svg_text, uses_dot
 from ..studies.explorer import MAX_BODY, Explorer, key_of, parse_key, respond, to_bytes
-from ..studies.state_graph import DEFAULT_MAX_STATES
+from ..studies.state_graph import DEFAULT_MAX_STATES, StateGraph
 from ..traces.document import load_trace
 from .common import Parser, agreement_option, algorithm_option, positive_int, robots_of, scheduler_option
 
@@ -29,6 +30,12 @@ STATIC = {"/": ("index.html", "text/html; charset=utf-8"),
 
 def static_file(name: str) -> bytes:
     return (files("verifier") / "explorer_static" / name).read_bytes()
+
+
+def draw_graph(sg: StateGraph, keys: list[str]) -> tuple[str, str]:
+    """``/api/graph``'s picture: ``verify graph``'s SVG with every state's key on its group, laid
+    out by Graphviz's ``dot`` when it is installed (else in columns by BFS depth), and which."""
+    return svg_text(sg, "auto", keys), "dot" if uses_dot("auto") else "levels"
 
 
 class Handler(BaseHTTPRequestHandler):
@@ -62,7 +69,7 @@ class Handler(BaseHTTPRequestHandler):
                 return
             body = self.rfile.read(length)
         try:
-            status, doc = respond(self.explorer, method, url.path, url.query, body)
+            status, doc = respond(self.explorer, method, url.path, url.query, body, draw_graph)
         except Exception as exc:  # noqa: BLE001 - a bug must not reach the page as a traceback
             print(f"verify explore: internal error on {method} {url.path}: {exc.__class__.__name__}: {exc}",
                   file=sys.stderr)

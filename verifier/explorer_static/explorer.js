@@ -18,6 +18,7 @@ const ui = {
   analysis: null,  // {key, answer} for the current state
   drawing: null,   // a Map "c,h" -> count while drawing a start
   trace: null,     // the trace opened, if any
+  graph: null,     // {start, ctx, answer}: the state graph of the path's start, once opened
 };
 
 const $ = id => document.getElementById(id);
@@ -52,12 +53,18 @@ function readUrl() {
 
 // ------------------------------------------------------------------ states and steps
 
+// The start whose polygon P2 is judged against at path[pos]: none past a jump, whose state is
+// in its own coordinates (where the path put the robots is not known).
+function startFor(pos) {
+  return ui.path.slice(1, pos + 1).some(entry => entry.jump) ? null : ui.path[0].key;
+}
+
 async function show(pos) {
   ui.pos = pos;
   ui.chosen = {};
   const entry = ui.path[pos];
   const params = {k: entry.key};
-  if (pos > 0) params.start = ui.path[0].key;
+  if (pos > 0 && startFor(pos)) params.start = startFor(pos);
   ui.cur = await api("state", params);
   writeUrl();
   render();
@@ -71,9 +78,19 @@ async function startAt(key) {
 }
 
 async function step(act) {
-  const answer = await api("step", {k: ui.cur.key, act, start: ui.path[0].key});
+  const params = {k: ui.cur.key, act};
+  if (startFor(ui.pos)) params.start = startFor(ui.pos);
+  const answer = await api("step", params);
   ui.path = ui.path.slice(0, ui.pos + 1);
   ui.path.push({key: answer.state.key, label: answer.label, flags: answer.flags, epoch: null});
+  ui.analysis = null;
+  await show(ui.path.length - 1);
+}
+
+// A click on a node of the state graph: its state follows the current one on the path, as a jump.
+async function jump(key, node) {
+  ui.path = ui.path.slice(0, ui.pos + 1);
+  ui.path.push({key, label: `jump to ${node} of the state graph`, flags: [], epoch: null, jump: true});
   ui.analysis = null;
   await show(ui.path.length - 1);
 }
@@ -120,7 +137,7 @@ function drawnRobots() {
 }
 
 function startPolygon() {
-  if (ui.drawing || ui.pos === 0 || !ui.path.length) return null;
+  if (ui.drawing || ui.pos === 0 || !ui.path.length || !startFor(ui.pos)) return null;
   const cells = ui.path[0].key.split(";").map(g => g.match(/^(-?\d+),(-?\d+)/).slice(1, 3).map(Number));
   const cs = cells.map(([c]) => c), hs = cells.map(([, h]) => h);
   const [c0, c1, h0, h1] = [Math.min(...cs), Math.max(...cs), Math.min(...hs), Math.max(...hs)];
@@ -287,10 +304,56 @@ function renderPath() {
   ui.path.forEach((entry, i) => {
     const li = document.createElement("li");
     li.textContent = (entry.epoch ? `[epoch ${entry.epoch}] ` : "") + `${entry.label}: ${entry.key}`;
-    if (i === ui.pos) li.className = "current";
+    li.classList.toggle("current", i === ui.pos);
+    li.classList.toggle("jump", Boolean(entry.jump));
     li.addEventListener("click", () => show(i));
     list.appendChild(li);
   });
+}
+
+// ------------------------------------------------------------------ the state graph
+
+async function openGraph() {
+  $("graphinfo").textContent = "laying out...";
+  const start = ui.path[0].key, ctx = {...ui.ctx};
+  let answer;
+  try {
+    answer = await api("graph", {k: start});
+  } catch (error) {
+    $("graphinfo").textContent = "";
+    return;
+  }
+  ui.graph = {start, ctx, answer};
+  $("graphview").innerHTML = answer.svg;
+  for (const node of $("graphview").querySelectorAll("g[data-key]")) {
+    node.addEventListener("click", () => jump(node.dataset.key, node.dataset.node));
+  }
+  renderGraph();
+  const current = $("graphview").querySelector("g.current");
+  if (current) current.scrollIntoView({block: "nearest", inline: "nearest"});
+}
+
+function renderGraph() {
+  const g = ui.graph;
+  // A graph belongs to one start and one model: another start hides it until opened again.
+  const mine = g && !ui.drawing && g.start === ui.path[0].key && ["t", "s", "a"].every(k => g.ctx[k] === ui.ctx[k]);
+  $("graphview").hidden = !mine;
+  $("graphhint").hidden = !mine;
+  if (!mine) {
+    if (!g) return;
+    $("graphinfo").textContent = "";
+    ui.graph = null;
+    return;
+  }
+  let here = null;
+  for (const node of $("graphview").querySelectorAll("g[data-key]")) {
+    node.classList.toggle("current", node.dataset.key === ui.cur.canonical);
+    if (node.dataset.key === ui.cur.canonical) here = node.dataset.node;
+  }
+  const a = g.answer;
+  $("graphinfo").textContent = `${a.states} states, ${a.transitions} transitions, laid out by ` +
+    `${a.layout === "dot" ? "Graphviz dot" : "BFS depth (no Graphviz)"}; ` +
+    (here ? `the current state is ${here}.` : "the current state is not in this graph.");
 }
 
 function render() {
@@ -302,10 +365,11 @@ function render() {
     $("hint").textContent = "Click vertices to place robots; shift-click a robot for one more there, click it for one fewer.";
     $("key").textContent = drawnKey();
     $("canonical").textContent = "";
-    for (const id of ["back", "forward", "step", "fsync", "clear", "analyse"]) $(id).disabled = true;
+    for (const id of ["back", "forward", "step", "fsync", "clear", "analyse", "graph"]) $(id).disabled = true;
+    renderGraph();
     return;
   }
-  for (const id of ["fsync", "clear", "analyse"]) $(id).disabled = false;
+  for (const id of ["fsync", "clear", "analyse", "graph"]) $(id).disabled = false;
   $("key").textContent = ui.cur.key;
   $("canonical").textContent = ui.cur.canonical;
   const act = chosenAct();
@@ -320,6 +384,7 @@ function render() {
   renderRobots();
   renderSuccessors();
   renderPath();
+  renderGraph();
 }
 
 // ------------------------------------------------------------------ traces
@@ -391,6 +456,7 @@ function wire() {
     render();
   });
   $("witness").addEventListener("click", () => openTrace(ui.analysis.answer.worst.trace));
+  $("graph").addEventListener("click", openGraph);
   for (const [id, name] of [["table", "t"], ["scheduler", "s"], ["agreement", "a"]]) {
     $(id).addEventListener("change", async () => {
       const previous = {...ui.ctx};

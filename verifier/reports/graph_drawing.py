@@ -243,8 +243,10 @@ def dot_placement(count: int, edges: list[Edge], w: float, h: float) -> Placemen
     return Placement(corners, paths, counts, right + 2 * MARGIN, ABOVE + top + 20)
 
 
-def _state_svg(model, state, x: float, y: float, w: float, h: float, captions, d: dict) -> list[str]:
-    """One state's box at ``(x, y)``: its robots drawn small, captions, colours for flags."""
+def _state_svg(model, state, x: float, y: float, w: float, h: float, captions, d: dict,
+               node: str | None = None, key: str | None = None) -> list[str]:
+    """One state's box at ``(x, y)``: its robots drawn small, captions, colours for flags;
+    with ``key``, its group names the node and the state's key (``data-node``, ``data-key``)."""
     out = []
     if d["on_worst_path"]:
         out.append(f'<rect x="{x - 3:.1f}" y="{y - 3:.1f}" width="{w + 6:.1f}" height="{h + 6:.1f}" rx="5" '
@@ -253,7 +255,8 @@ def _state_svg(model, state, x: float, y: float, w: float, h: float, captions, d
     stroke, width = (RED, 2.2) if d["violations"] else ("#7f8c8d", 2.0 if d["initial"] else 0.8)
     top, ids = captions
     tip = f'{top}: {d["configuration"]}' + (f'; {d["violations"]}' if d["violations"] else "")
-    out.append(f'<g><title>{escape(tip)}</title>')
+    named = "" if key is None else f' data-node="{node}" data-key="{escape(key)}"'
+    out.append(f'<g{named}><title>{escape(tip)}</title>')
     out.append(f'<rect x="{x:.1f}" y="{y:.1f}" width="{w:.1f}" height="{h:.1f}" rx="3" fill="{fill}" '
                f'stroke="{stroke}" stroke-width="{width}"/>')
     out.append(f'<text x="{x + 3:.1f}" y="{y + CAPTION - 1:.1f}" font-size="{CAPTION_SIZE}">{escape(top)}</text>')
@@ -338,9 +341,11 @@ def uses_dot(layout: str) -> bool:
     return layout == "dot" or (layout == "auto" and graphviz_available())
 
 
-def svg_text(sg: StateGraph, layout: str = "auto") -> str:
+def svg_text(sg: StateGraph, layout: str = "auto", keys: list[str] | None = None) -> str:
     """Every state drawn small, laid out by Graphviz's ``dot`` (``layout="dot"``; ``"auto"``:
-    when it is installed) or in columns by BFS depth (``"levels"``); who moves how on hover."""
+    when it is installed) or in columns by BFS depth (``"levels"``); who moves how on hover.
+    With ``keys`` (one per state, ``verify explore``'s), each state's group carries
+    ``data-node="sI"`` and ``data-key``, for a page to find and click."""
     graph, g = sg.explored, sg.digraph
     captions = [_captions(i, g.nodes[f"s{i}"]) for i in range(len(graph.states))]
     w, h = _box_size(graph.states, captions)
@@ -368,7 +373,8 @@ def svg_text(sg: StateGraph, layout: str = "auto") -> str:
     for k in sorted(range(len(edges)), key=lambda k: (edges[k].violations, edges[k].on_worst_path)):
         out += _edge_svg(edges[k], place.paths[k], place.counts[k])
     for i, state in enumerate(graph.states):
-        out += _state_svg(sg.model, state, *place.corners[i], w, h, captions[i], g.nodes[f"s{i}"])
+        out += _state_svg(sg.model, state, *place.corners[i], w, h, captions[i], g.nodes[f"s{i}"],
+                          f"s{i}", None if keys is None else keys[i])
     out += ["</g>", "</svg>"]
     return "\n".join(out) + "\n"
 

@@ -24,7 +24,9 @@ What is judged, and where (docs/spec.md §7):
 - from a state, when its reachable graph has at most ``max_states`` states: the
   violations anywhere in it, P2's escapes, P3's fair livelocks, P5's two gathering points,
   and P4's exact worst case in epochs with a schedule attaining it, as a trace to step
-  through (:mod:`verifier.models.epochs`, :mod:`verifier.models.async_epochs`).
+  through (:mod:`verifier.models.epochs`, :mod:`verifier.models.async_epochs`);
+- the state graph of the page's start (:func:`graph_json`), annotated as ``verify graph``
+  annotates it, every node with its canonical key, drawn by the server.
 """
 
 from __future__ import annotations
@@ -56,12 +58,14 @@ from .state_graph import (
     edge_violations,
     escape_edges,
     gathering_split,
+    graph_of,
     livelock_states,
     state_violations,
+    summary_lines,
 )
 
 __all__ = ["Explorer", "parse_key", "key_of", "canonical_key", "state_json", "state_flags", "step_json",
-           "step_flags", "parse_action", "analysis_json",
+           "step_flags", "parse_action", "analysis_json", "graph_json",
            "trace_json", "respond", "to_bytes", "MAX_ROBOTS", "MAX_SUCCESSORS", "MAX_TABLES", "MAX_BODY"]
 
 #: The most robots a key may hold: ``verify``'s own limit.
@@ -403,6 +407,43 @@ def analysis_json(model, groups, max_states: int, table_id: int = 0) -> dict:
             "gathered": sum(model.gathered(s) for s in graph.states), "status": status, "worst": worst}
 
 
+def graph_json(model, groups, max_states: int, draw=None) -> dict:
+    """The state graph reachable from ``groups`` (the page's start), as ``verify graph``
+    annotates it (:func:`verifier.studies.state_graph.graph_of`, from this one state: its
+    frames and recorded moves as given), each node with its canonical key, so that the page
+    can highlight the current state and jump to any other.
+
+    ``draw(state_graph, keys)`` returns the picture's SVG text (every state's group carrying
+    ``data-node`` and ``data-key``) and the layout used: the server passes
+    :func:`verifier.cli.explore.draw_graph`, Graphviz's ``dot`` when installed (this layer
+    does not import the reports). Without it, ``svg`` and ``layout`` are null.
+
+    Raises
+    ------
+    InputError
+        More than ``max_states`` states are reachable (``verify explore --max-states``), or
+        an ASYNC start has a recorded move.
+    """
+    if any(_parts(model, g)[1] is not None for g in groups):
+        # verify graph's starts are idle, and so are the labelled robots its livelock search
+        # and traces begin with (verifier.models.asynchronous.AsyncModel.label_path).
+        raise InputError("graph: the start has a recorded move (!M); a state graph starts from idle robots")
+    state = model.canonical(groups)[0]
+    robots = [(c, h) for c, h, _, k in groups for _ in range(k)]
+    try:
+        sg = graph_of(model, [state], robots, max_states)
+    except SearchLimit:
+        raise InputError(f"graph: more than {max_states} states are reachable from the start "
+                         f"(verify explore --max-states raises the cap)") from None
+    keys = [canonical_key(model, s) for s in sg.explored.states]
+    svg, layout = (None, None) if draw is None else draw(sg, keys)
+    nodes = [{"id": node, "key": key, "configuration": d["configuration"], "depth": d["depth"],
+              "initial": d["initial"], "gathered": d["gathered"], "violations": d["violations"]}
+             for (node, d), key in zip(sg.digraph.nodes(data=True), keys)]
+    return {"start": key_of(model, groups), "states": len(nodes), "transitions": sg.explored.transitions,
+            "summary": summary_lines(sg), "layout": layout, "nodes": nodes, "svg": svg}
+
+
 # ---------------------------------------------------------------- traces
 
 def _trace_groups(model, configuration) -> list:
@@ -543,16 +584,18 @@ def _model_of(explorer: Explorer, query: dict):
     return explorer.model(int(t), _one(query, "s", explorer.scheduler), _one(query, "a", explorer.agreement)), int(t)
 
 
-def respond(explorer: Explorer, method: str, path: str, query: str, body: bytes = b"") -> tuple[int, dict]:
+def respond(explorer: Explorer, method: str, path: str, query: str, body: bytes = b"",
+            draw=None) -> tuple[int, dict]:
     """The status and JSON answer of one request to ``/api/...``.
 
     ``GET /api/settings``; ``GET /api/state?k=KEY[&start=KEY]``; ``GET /api/step?k=KEY&act=ACT[&start=KEY]``;
-    ``GET /api/analysis?k=KEY``; ``GET /api/trace`` (``--trace``'s); ``POST /api/trace`` (a trace
-    document as the body). Each state request may name ``t`` (table), ``s`` (scheduler) and
-    ``a`` (agreement). An :class:`InputError` is a 400 with its message.
+    ``GET /api/analysis?k=KEY``; ``GET /api/graph?k=KEY`` (:func:`graph_json`, drawn by ``draw``);
+    ``GET /api/trace`` (``--trace``'s); ``POST /api/trace`` (a trace document as the body). Each
+    state request may name ``t`` (table), ``s`` (scheduler) and ``a`` (agreement). An
+    :class:`InputError` is a 400 with its message.
     """
     routes = {("GET", "/api/settings"), ("GET", "/api/state"), ("GET", "/api/step"), ("GET", "/api/analysis"),
-              ("GET", "/api/trace"), ("POST", "/api/trace")}
+              ("GET", "/api/graph"), ("GET", "/api/trace"), ("POST", "/api/trace")}
     if (method, path) not in routes:
         known = {p for _, p in routes}
         return (405, {"error": f"{method} is not allowed on {path}"}) if path in known else \
@@ -583,6 +626,8 @@ def respond(explorer: Explorer, method: str, path: str, query: str, body: bytes 
             return 200, state_json(model, groups, start)
         if path == "/api/step":
             return 200, step_json(model, groups, _one(q, "act"), start)
+        if path == "/api/graph":
+            return 200, graph_json(model, groups, explorer.max_states, draw)
         return 200, analysis_json(model, groups, explorer.max_states, table_id)
     except InputError as exc:
         return 400, {"error": str(exc)}

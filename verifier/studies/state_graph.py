@@ -66,8 +66,8 @@ from ..properties.polygon import escape_path
 from ..world.configuration import apply
 from ..world.grid import MOVE_NAMES, STAY
 
-__all__ = ["DEFAULT_MAX_STATES", "StateGraph", "WorstCase", "start_states", "state_graph", "summary_lines",
-           "configuration_text", "edge_label", "state_violations", "edge_violations", "escape_edges",
+__all__ = ["DEFAULT_MAX_STATES", "StateGraph", "WorstCase", "start_states", "state_graph", "graph_of",
+           "summary_lines", "configuration_text", "edge_label", "state_violations", "edge_violations", "escape_edges",
            "livelock_states", "gathering_split", "worst_case", "FRAME_TAGS",
            "group_frame", "counted"]
 
@@ -120,14 +120,6 @@ def start_states(model, robots) -> list:
         groups = [_group(model, c, h, f) for (c, h), frames in zip(counts, combo) for f in frames]
         states.setdefault(model.canonical(groups)[0], None)
     return list(states)
-
-
-def _explore(model, starts, max_states: int) -> Graph:
-    try:
-        return explore(model, starts, Limits(max_states=max_states))
-    except SearchLimit:
-        raise InputError(f"verify graph: the state graph of this configuration has more than {max_states} "
-                         f"states; allow more with --max-states (default {DEFAULT_MAX_STATES})") from None
 
 
 def group_frame(model, f: int) -> tuple[int, int | None]:
@@ -363,7 +355,24 @@ def state_graph(table, robots, scheduler: str = "ssync", agreement: str = "one-a
         When the graph has more than ``max_states`` states.
     """
     model = MODELS[scheduler](table, agreement)
-    graph = _explore(model, start_states(model, robots), max_states)
+    try:
+        return graph_of(model, start_states(model, robots), robots, max_states)
+    except SearchLimit:
+        raise InputError(f"verify graph: the state graph of this configuration has more than {max_states} "
+                         f"states; allow more with --max-states (default {DEFAULT_MAX_STATES})") from None
+
+
+def graph_of(model, starts, robots, max_states: int = DEFAULT_MAX_STATES) -> StateGraph:
+    """The annotated state graph reachable from the canonical states ``starts`` of ``model``
+    (:func:`state_graph`'s; ``verify explore`` gives one state, with its frames and recorded
+    moves), ``robots`` its vertices as :func:`state_graph` takes them.
+
+    Raises
+    ------
+    verifier.explore.SearchLimit
+        When the graph has more than ``max_states`` states.
+    """
+    graph = explore(model, starts, Limits(max_states=max_states))
     states_bad, edges_bad = _annotations(model, graph)
     never = sorted({v for vs in (*states_bad.values(), *edges_bad.values()) for v in vs
                     if v.split()[0] in ("P1", "P3")})
