@@ -2,7 +2,9 @@
 
 The standard library's HTTP server is enough: the page is static files shipped with the
 package (``verifier/explorer_static/``, no network at run time) and the JSON answers are
-:func:`verifier.studies.explorer.respond`'s. Nothing here but wiring.
+:func:`verifier.studies.explorer.respond`'s, the state graph drawn by
+:func:`verifier.reports.graph_drawing.svg_text` (:func:`draw_graph`: the studies do not import
+the reports). Nothing here but wiring.
 """
 
 from __future__ import annotations
@@ -132,7 +134,8 @@ def explore_parser() -> Parser:
     p = Parser(prog="verify explore",
                description="Serve an interactive state explorer on 127.0.0.1: draw a start, choose the robots "
                            "each round activates (or FSYNC), step forward and back, see the property flags of "
-                           "every state and step, the worst case from here, and step through a trace file.")
+                           "every state and step, the worst case from here, step through a trace file, and "
+                           "open the start's state graph (laid out by Graphviz) to jump to any state.")
     algorithm_option(p)
     scheduler_option(p)
     agreement_option(p)
@@ -145,6 +148,6 @@ def explore_parser() -> Parser:
                    help="listen on 127.0.0.1:P (0: any free port)")
     p.add_argument("--open", action="store_true", help="open the page in the default web browser")
     p.add_argument("--max-states", type=positive_int, default=DEFAULT_MAX_STATES, metavar="K",
-                   help="analyse the graph reachable from a state (worst case, livelocks, P2, P5) only when "
-                        "it has at most K states")
+                   help="analyse the graph reachable from a state (worst case, livelocks, P2, P5), and draw "
+                        "the state graph of the start, only when it has at most K states")
     return p

@@ -1,8 +1,8 @@
 """``verify simulate``: random and adversarial schedules on swarms of tens to thousands of robots.
 
 Exhaustion stops at n = 12-13 (docs/claims.md); the paper's claims are about every n.
-A simulation follows single runs on swarms far larger, one round at a time, and checks
-along each run every property a run can show (docs/spec.md §7): P1, P1e, P2, the
+A simulation follows single runs on swarms far larger, one round (ASYNC: one event) at a
+time, and checks along each run every property a run can show (docs/spec.md §7): P1, P1e, P2, the
 deadlock and gathered-moves halves of P3, a fair lasso (a configuration met again, up to
 translation, after a stretch of rounds that activated every robot and moved one: the
 livelock half of P3), L2-L6, gathering within ``max_steps`` rounds, and P5 across the
@@ -49,6 +49,16 @@ Adversaries (SSYNC; under FSYNC every robot acts every round and nothing is chos
   continuations that have not gathered, the ``K`` with the largest slowness at the
   epoch's end (distinct configurations only) are kept. The run reported is the
   continuation that gathers latest (the first found among equals).
+
+Under ASYNC (:class:`AsyncRun`) a run is events, one robot each: an idle robot Looks (records
+its move, or completes its cycle seeing ``stay``), a robot with a recorded move Moves;
+epochs are docs/spec.md §6's ASYNC ones. ``random`` draws each event uniformly among the
+robots whose event changes something or completes a cycle in the current epoch (a Move, a
+Look that records a move, a Look that sees ``stay`` by a robot yet to complete a cycle: any
+other Look is a no-op, and drawing it would only lengthen the trace); ``greedy-slow`` and
+the beam's continuations are SSYNC's rules sequentialised, the free Looks first and then the
+chosen mover's Look and Move at once (so they leave no move waiting: stale views are the
+random adversary's).
 
 Randomness is numpy's ``Generator`` (PCG64), seeded per start by ``(seed, 0, start)``
 and per run by ``(seed, 1, run)``: a run's result depends on the seed and its index
