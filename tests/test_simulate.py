@@ -93,6 +93,7 @@ def test_greedy_slow_attains_n_minus_1_on_the_diagonal_line():
 @pytest.mark.parametrize("label, prop, kind", [
     ("100000: stay -> S", "P1", "disconnection"),
     ("000100: S -> stay", "P3", "deadlock"),
+    ("110001: stay -> N", "P3", "livelock"),          # a fair lasso of events, recorded moves included
 ])
 def test_broken_mutants_are_caught_at_n_50_under_async_and_their_traces_replay(label, prop, kind):
     found = simulate(_mutant(label), robots=50, runs=2, seed=0, scheduler="async", max_steps=20_000)
@@ -121,6 +122,11 @@ def test_async_runs_of_the_papers_table_at_n_50_hold_and_the_witness_replays(tmp
     assert witness["rounds"] == len(trace["steps"]) and trace["steps"][-1]["epoch"] == witness["epochs"]
     code, out, _ = _cli("replay", tmp_path / witness["trace"])
     assert code == 0 and f"gathers in epoch {witness['epochs']} as claimed" in out
+
+
+def test_async_runs_are_reproducible_from_the_seed():
+    runs = [simulate(paper_table(), robots=20, runs=3, seed=seed, scheduler="async").document for seed in (5, 5, 6)]
+    assert runs[0] == runs[1] and runs[0]["witness"]["schedule"] != runs[2]["witness"]["schedule"]
 
 
 def test_the_async_slow_adversaries_attain_n_minus_1_on_the_diagonal_line():
