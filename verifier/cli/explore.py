@@ -2,7 +2,9 @@
 
 The standard library's HTTP server is enough: the page is static files shipped with the
 package (``verifier/explorer_static/``, no network at run time) and the JSON answers are
-:func:`verifier.studies.explorer.respond`'s. Nothing here but wiring.
+:func:`verifier.studies.explorer.respond`'s, the state graph drawn by
+:func:`verifier.reports.graph_drawing.svg_text` (:func:`draw_graph`: the studies do not import
+the reports). Nothing here but wiring.
 """
 
 from __future__ import annotations
@@ -16,8 +18,9 @@ from urllib.parse import urlsplit
 
 from .. import RuleTable
 from ..errors import ExitCode, InputError
+from ..reports.graph_drawing import svg_text, uses_dot
 from ..studies.explorer import MAX_BODY, Explorer, key_of, parse_key, respond, to_bytes
-from ..studies.state_graph import DEFAULT_MAX_STATES
+from ..studies.state_graph import DEFAULT_MAX_STATES, StateGraph
 from ..traces.document import load_trace
 from .common import Parser, agreement_option, algorithm_option, positive_int, robots_of, scheduler_option
 
@@ -29,6 +32,12 @@ STATIC = {"/": ("index.html", "text/html; charset=utf-8"),
 
 def static_file(name: str) -> bytes:
     return (files("verifier") / "explorer_static" / name).read_bytes()
+
+
+def draw_graph(sg: StateGraph, keys: list[str]) -> tuple[str, str]:
+    """``/api/graph``'s picture: ``verify graph``'s SVG with every state's key on its group, laid
+    out by Graphviz's ``dot`` when it is installed (else in columns by BFS depth), and which."""
+    return svg_text(sg, "auto", keys), "dot" if uses_dot("auto") else "levels"
 
 
 class Handler(BaseHTTPRequestHandler):
@@ -62,7 +71,7 @@ class Handler(BaseHTTPRequestHandler):
                 return
             body = self.rfile.read(length)
         try:
-            status, doc = respond(self.explorer, method, url.path, url.query, body)
+            status, doc = respond(self.explorer, method, url.path, url.query, body, draw_graph)
         except Exception as exc:  # noqa: BLE001 - a bug must not reach the page as a traceback
             print(f"verify explore: internal error on {method} {url.path}: {exc.__class__.__name__}: {exc}",
                   file=sys.stderr)
@@ -125,7 +134,8 @@ def explore_parser() -> Parser:
     p = Parser(prog="verify explore",
                description="Serve an interactive state explorer on 127.0.0.1: draw a start, choose the robots "
                            "each round activates (or FSYNC), step forward and back, see the property flags of "
-                           "every state and step, the worst case from here, and step through a trace file.")
+                           "every state and step, the worst case from here, step through a trace file, and "
+                           "open the start's state graph (laid out by Graphviz) to jump to any state.")
     algorithm_option(p)
     scheduler_option(p)
     agreement_option(p)
@@ -138,6 +148,6 @@ def explore_parser() -> Parser:
                    help="listen on 127.0.0.1:P (0: any free port)")
     p.add_argument("--open", action="store_true", help="open the page in the default web browser")
     p.add_argument("--max-states", type=positive_int, default=DEFAULT_MAX_STATES, metavar="K",
-                   help="analyse the graph reachable from a state (worst case, livelocks, P2, P5) only when "
-                        "it has at most K states")
+                   help="analyse the graph reachable from a state (worst case, livelocks, P2, P5), and draw "
+                        "the state graph of the start, only when it has at most K states")
     return p
