@@ -177,6 +177,14 @@ def test_the_analysis_finds_a_deadlock():
     assert analysis["worst"]["note"].startswith("no worst case")
 
 
+def test_the_analysis_of_a_state_with_a_recorded_move_says_why_it_has_no_witness():
+    # The witness search counts ASYNC epochs from idle robots: it used to fail an assertion here.
+    table = PAPER.with_move("110001", "N", mirror=False)
+    m = model("async", table=table)
+    analysis = analysis_json(m, parse_key(m, "0,0;-1,1;0,2!S;-1,3"), max_states=2000)
+    assert "recorded move" in analysis["worst"]["note"] and "trace" not in analysis["worst"]
+
+
 def test_a_trace_is_stepped_through_to_its_violation(async_trace):
     doc = load_trace(async_trace)
     explorer = Explorer(PAPER, trace=doc)

@@ -343,6 +343,11 @@ def _witness(model, state, n: int, table_id: int, max_states: int) -> dict:
             rounds.append(list(range(n)))
             current = successors[0][1]
         worst = len(rounds)
+    elif any(_parts(model, g)[1] is not None for g in state):
+        # A trace starts from idle robots (docs/spec.md §8), and ASYNC epochs are counted from
+        # such a start: a state with a recorded move has no witness of its own.
+        return {"note": "no worst case from here: a robot has a recorded move (!M), and ASYNC epochs"
+                        " and traces start from idle robots"}
     else:
         worst_of, witness_of = ((worst_async_epochs, witness_events) if model.scheduler == "async"
                                 else (worst_epochs, witness_rounds))
