@@ -235,6 +235,21 @@ def test_the_server_listens_on_loopback_only(server):
     assert server.startswith("http://127.0.0.1:")
 
 
+@pytest.mark.parametrize("host", ["evil.example", "evil.example:{port}", "127.0.0.1.evil.example:{port}",
+                                  "127.0.0.1:1", ""])
+def test_the_server_refuses_a_host_that_is_not_loopback(server, host):
+    # DNS rebinding: another site's page reaches 127.0.0.1 under its own name.
+    port = server.rsplit(":", 1)[1]
+    request = urllib.request.Request(server + "/api/state?k=0,0", headers={"Host": host.format(port=port)})
+    with pytest.raises(urllib.error.HTTPError) as refused:
+        urllib.request.urlopen(request, timeout=30)
+    assert refused.value.code == 403 and b"only 127.0.0.1 and localhost" in refused.value.read()
+    for name in (f"127.0.0.1:{port}", f"localhost:{port}"):
+        ok = urllib.request.Request(server + "/", headers={"Host": name})
+        with urllib.request.urlopen(ok, timeout=30) as answer:
+            assert answer.status == 200
+
+
 def test_the_server_serves_the_page(server):
     status, body, kind = get(server + "/")
     assert status == 200 and kind.startswith("text/html") and b'src="explorer.js"' in body

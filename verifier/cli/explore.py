@@ -56,6 +56,11 @@ class Handler(BaseHTTPRequestHandler):
 
     def _handle(self, method: str):
         url = urlsplit(self.path)
+        if not self._local_host():
+            # A page of another site that rebinds its name to 127.0.0.1 (DNS rebinding) reaches
+            # this server with its own name as Host: only loopback names are served.
+            self._send(403, to_bytes({"error": "host: only 127.0.0.1 and localhost are served"}))
+            return
         if method == "GET" and url.path in STATIC:
             name, kind = STATIC[url.path]
             self._send(200, static_file(name), kind)
@@ -77,6 +82,11 @@ class Handler(BaseHTTPRequestHandler):
                   file=sys.stderr)
             status, doc = 500, {"error": f"internal error: {exc.__class__.__name__}"}
         self._send(status, to_bytes(doc))
+
+    def _local_host(self) -> bool:
+        host = self.headers.get("Host", "")
+        name, _, port = host.rpartition(":") if host.rpartition(":")[2].isdigit() else (host, "", "")
+        return name in ("127.0.0.1", "localhost") and port in ("", str(self.server.server_address[1]))
 
     def do_GET(self):
         self._handle("GET")
