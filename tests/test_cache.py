@@ -10,7 +10,7 @@ import pytest
 import verifier.cache as cache
 from verifier.checking.run import run
 from verifier.reports import plots
-from verifier.studies.locality import every_n, prove, statuses_of
+from verifier.studies.locality import every_n, facts_of, prove
 from verifier.world.grid import STAY, parse_view_key
 from verifier.world.rules import RuleTable, paper_table
 
@@ -22,9 +22,9 @@ def folder(tmp_path, monkeypatch):
     """An empty cache folder of this test, and no statuses remembered in-process."""
     where = tmp_path / "cache"
     monkeypatch.setenv("VERIFIER_CACHE_DIR", str(where))
-    statuses_of.cache_clear()
+    facts_of.cache_clear()
     yield where
-    statuses_of.cache_clear()
+    facts_of.cache_clear()
 
 
 def _entries(folder: Path, kind: str) -> list[Path]:
@@ -152,7 +152,7 @@ def test_every_n_is_cached_per_table_and_a_changed_view_has_its_own_entry(folder
     assert ONE_VIEW_OFF.moves != PAPER.moves
     paper = every_n(PAPER, "ssync", "one-axis", False)
     assert len(_entries(folder, "every-n")) == 1
-    statuses_of.cache_clear()
+    facts_of.cache_clear()
     assert every_n(PAPER, "ssync", "one-axis", False) == paper == _fresh(PAPER)  # from the cache
     assert len(_entries(folder, "every-n")) == 1
     off = every_n(ONE_VIEW_OFF, "ssync", "one-axis", False)
@@ -167,9 +167,10 @@ def test_a_tampered_every_n_entry_is_computed_again(folder):
     paper = every_n(PAPER, "ssync", "one-axis", False)
     [entry] = _entries(folder, "every-n")
     entry.write_text(entry.read_text().replace('["L2","proven"]', '["L2","violated"]'))
-    statuses_of.cache_clear()
+    facts_of.cache_clear()
     assert every_n(PAPER, "ssync", "one-axis", False) == paper
-    assert cache.load("every-n", entry.name[len("every-n-"):-len(".json")]) == [list(p) for p in paper.items()]
+    assert cache.load("every-n", entry.name[len("every-n-"):-len(".json")]) == {
+        "statuses": [list(p) for p in paper.items()], "epochs": ["n-1", "2(n-1)"]}
 
 
 def test_an_entry_of_other_code_is_not_read(folder, monkeypatch):
@@ -177,7 +178,7 @@ def test_an_entry_of_other_code_is_not_read(folder, monkeypatch):
     [entry] = _entries(folder, "every-n")
     cache.source_digest()
     monkeypatch.setattr(cache, "source_digest", lambda: "0" * 64)  # as if a file of the package changed
-    statuses_of.cache_clear()
+    facts_of.cache_clear()
     every_n(PAPER, "ssync", "one-axis", False)
     assert len(_entries(folder, "every-n")) == 2
 
@@ -213,7 +214,7 @@ def test_the_cache_never_changes_a_verdict_over_the_mutants(folder, step):
     for table in tables:
         fresh = _fresh(table)
         assert every_n(table, "ssync", "one-axis", False) == fresh, table.name  # computed, stored
-        statuses_of.cache_clear()
+        facts_of.cache_clear()
         assert every_n(table, "ssync", "one-axis", False) == fresh, table.name  # read from the folder
     assert len(_entries(folder, "every-n")) == len(tables)
     assert any(set(_fresh(t).values()) >= {"proven", "violated"} for t in tables)

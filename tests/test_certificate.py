@@ -58,12 +58,16 @@ def test_the_papers_certificate_round_trips_through_the_cli(tmp_path):
             assert len(record["patches"]) == record["count"] == proof["properties"][pid]["patches"]
             assert {p["outcome"] for p in record["patches"]} == {"holds"}
     assert len(doc["claims"]["P2"]["cases"]) == proof["properties"]["P2"]["patches"] == 104
-    assert doc["claims"]["P4"] == {"status": "proven", "premises": ["P1", "L2", "P2"], "method": "chain",
-                                   "bound": "2(n-1)"}
+    p4 = doc["claims"]["P4"]
+    assert {k: p4[k] for k in ("status", "premises", "method", "bound", "lower_bound")} == {
+        "status": "proven", "premises": ["P1", "L2", "P2"], "method": "chain", "bound": "2(n-1)", "lower_bound": "n-1"}
+    assert [w["id"] for w in p4["witnesses"]] == ["line-N", "line-NE", "line-SE", "line-S", "line-SW", "line-NW"]
+    holding = [w["id"] for w in p4["witnesses"] if all(t["outcome"] == "holds" for t in w["types"])]
+    assert holding == ["line-N", "line-NE", "line-NW"] == proof["properties"]["P4"]["witnesses"]
     code, out, err = _cli("prove", "--check", path)
     assert (code, err) == (0, "")
     assert out.startswith(f"{path}: valid certificate of 'paper' (table sha256 ")
-    assert out.rstrip().endswith("bounded P5 (4945 rounds re-run)") and out.count("\n") == 1
+    assert out.rstrip().endswith("bounded P5 (4963 rounds re-run)") and out.count("\n") == 1
 
 
 def test_a_file_the_tool_did_not_write_is_never_overwritten(tmp_path):
@@ -153,6 +157,15 @@ TAMPERED = [
     ("a missing claim", lambda d: d["claims"].pop("L6"), r"claims \[.*\], a certificate settles \["),
     ("frames too few", _set("agreement", "direction-only"),
      r"frames \['identity'\] recorded, the table needs \['identity', 'mirror', 'flip-y', 'rotate-180'\]"),
+    ("a witness' edited outcome", lambda d: d["claims"]["P4"]["witnesses"][3]["types"][2].update(outcome="holds"),
+     r"P4: witness line-S's far end has outcome 'holds', its round shows 'fails'"),
+    ("a witness' edited move", lambda d: d["claims"]["P4"]["witnesses"][0]["types"][2].update(allowed=["SE"]),
+     r"P4: witness line-N's far end is not its line's far end allowed S"),
+    ("a dropped witness", lambda d: d["claims"]["P4"]["witnesses"].pop(1), r"P4: witnesses \['line-N', 'line-SE'"),
+    ("a lower bound without witnesses", lambda d: d["claims"]["P4"].pop("witnesses"),
+     r"P4: lower bound recorded without the witnesses that prove it"),
+    ("a lower bound withdrawn", _claim("P4", lower_bound=None), r"P4: lower bound None, its witnesses give 'n-1'"),
+    ("a sharper lower bound", _claim("P4", lower_bound="n"), r"P4: lower bound 'n', its witnesses give 'n-1'"),
     ("a schema error", _patch("L2", 0, outcome="maybe"), r"\$\.claims\.L2\.patches\[0\]\.outcome: 'maybe' is not one of "),
 ]
 
@@ -255,3 +268,13 @@ def test_check_certificate_reads_a_file(tmp_path, small):
     path = tmp_path / "small.json"
     path.write_text(json.dumps(small))
     assert check_certificate(path).startswith(f"{path}: valid certificate of 'paper'")
+
+
+def test_a_table_without_a_witness_certifies_no_lower_bound():
+    table = paper_table().with_move("000100", "stay").with_move("001000", "stay")
+    doc = _certificate(table)
+    assert doc["claims"]["P4"]["lower_bound"] is None
+    assert "valid certificate" in check_document(doc, "none.json")
+    doc["claims"]["P4"]["lower_bound"] = "n-1"
+    with pytest.raises(Refused, match=r"P4: lower bound 'n-1', its witnesses give None"):
+        check_document(doc, "none.json")

@@ -89,7 +89,7 @@ def test_the_paper_table_is_proven_for_every_n():
         assert verdicts["P4"].bound == "2(n-1)"
     cutoffs = {pid: v.cutoff for pid, v in prove(paper_table()).items() if v.cutoff}
     assert cutoffs == {"P1": 10, "P1e": 10, "P2": 7, "P3-deadlock": 4, "P3-gathered": 1, "L2": 7, "L3": 5,
-                       "L4": 9, "L5": 5, "L6": 4}
+                       "L4": 9, "L5": 5, "L6": 4, "P4": 3}
 
 
 def test_the_proof_graph_of_the_paper_table():
@@ -336,3 +336,109 @@ def test_the_run_report_has_an_every_n_column(tmp_path, capsys):
     assert main(["--max-robots", "3", "--scheduler", "async", "--report-dir", str(tmp_path), "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert set(doc["every_n"].values()) == {"bounded"}
+
+
+# ------------------------------------------------------------------ P4's lower bound: the line witnesses
+
+def _fsync_rounds_from_line(table, d, n, limit=40):
+    """A reference FSYNC run from the line of n robots i·d (labelled robots, identity frame,
+    plain sets): the rounds until gathered, or ``None`` within ``limit``; and whether each
+    round took the line of m vertices to the line of m - 1."""
+    from verifier.world.grid import OFFSETS as OFF
+    robots = [(i * OFF[d][0], i * OFF[d][1]) for i in range(n)]
+    shortens = True
+    for t in range(limit):
+        occupied = set(robots)
+        if len(occupied) == 1:
+            return t, shortens
+        m = len(occupied)
+        view = {p: sum(1 << e for e in range(6) if (p[0] + OFF[e][0], p[1] + OFF[e][1]) in occupied)
+                for p in occupied}
+        robots = [(c + OFF[table.moves[view[c, h]]][0], h + OFF[table.moves[view[c, h]]][1]) for c, h in robots]
+        shortens = shortens and set(robots) == {(i * OFF[d][0], i * OFF[d][1]) for i in range(m - 1)}
+    return None, shortens
+
+
+TABLES = [paper_table()] + [m.table for m in MUTANTS[::3]] + [_random_table(s) for s in range(4)]
+
+
+@pytest.mark.parametrize("table", TABLES, ids=[t.name for t in TABLES])
+def test_a_witness_holds_exactly_when_its_line_shortens_each_round_and_gathers_in_n_minus_1(table):
+    from verifier.models.ssync import SsyncModel
+    from verifier.studies.locality import WITNESSES, lower_bound_witnesses
+    from verifier.world.rules import is_invariant
+    if not is_invariant(table, "one-axis"):  # the reference runs every robot in the identity frame
+        table = RuleTable(table.name, tuple(table.moves))
+    holding, checked = lower_bound_witnesses(SsyncModel(table, "one-axis", symmetry=False))
+    assert checked == 3 * len(WITNESSES)
+    for witness in WITNESSES:
+        runs = [_fsync_rounds_from_line(table, witness.direction, n) for n in range(2, 9)]
+        if witness.id in holding:
+            assert [rounds for rounds, _ in runs] == list(range(1, 8)) and all(s for _, s in runs), table.name
+        else:
+            # Exactly: the types' moves are the only ones that shorten L_2 and L_3 by a vertex.
+            assert not all(s for _, s in runs), (table.name, witness.id)
+
+
+def _lower_bound_met(table, max_robots, scheduler="ssync"):
+    """A lower bound proven is met by the bounded worst case: worst-case epochs (and the FSYNC
+    run's rounds) of n robots are at least n - 1 for every n searched that gathers."""
+    verdict = prove(table, scheduler=scheduler)["P4"]
+    if verdict.lower is None:
+        return False
+    assert verdict.lower == "n-1" and verdict.witnesses
+    # P4 is computed only where every schedule gathers: with P1 and P3 checked too.
+    result = run(table, max_robots=max_robots, properties=("P1", "P3", "P4"), scheduler=scheduler)
+    met = False
+    for row in result.per_n:
+        for measured in (row["worst_epochs"], row["fsync_worst_rounds"]):
+            if measured is not None:
+                assert measured >= row["n"] - 1, (table.name, row["n"], measured)
+                met = True
+    return met
+
+
+def test_the_paper_tables_lower_bound_is_the_measured_worst_case():
+    verdict = prove(paper_table())["P4"]
+    assert (verdict.lower, verdict.bound, verdict.witnesses) == ("n-1", "2(n-1)", ("line-N", "line-NE", "line-NW"))
+    assert verdict.patches == 18 and verdict.cutoff == 3
+    result = run(paper_table(), max_robots=7, properties=("P4",))
+    assert [row["worst_epochs"] for row in result.per_n] == [n - 1 for n in range(1, 8)]
+
+
+def test_a_lower_bound_proven_is_met_by_the_bounded_worst_case_on_mutants():
+    met = [m.label for m in MUTANTS[::11] if _lower_bound_met(m.table, 6)]
+    assert len(met) >= 5, met  # most mutants that keep a witness still gather to n = 6
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mutant", MUTANTS, ids=[m.label for m in MUTANTS])
+def test_a_lower_bound_proven_is_met_on_every_mutant_to_8(mutant):
+    _lower_bound_met(mutant.table, 8)
+
+
+def test_a_lower_bound_proven_is_met_under_fsync_and_on_random_tables():
+    for mutant in MUTANTS[7::25]:
+        _lower_bound_met(mutant.table, 6, scheduler="fsync")
+    for seed in range(4):
+        _lower_bound_met(_paper_with_two_changes(seed), 5)
+
+
+@pytest.mark.parametrize("label, withdrawn, kept", [
+    ("000100: S -> stay", "line-N", ("line-NE", "line-NW")),      # the top of the vertical line stays
+    ("100000: stay -> N", "line-N", ("line-NE", "line-NW")),      # its anchor walks up
+    ("001000/000010: SE -> stay", "line-NW", ("line-N",)),        # the diagonals' far ends stay
+    ("101000/100010: stay -> SE", None, ("line-N", "line-NE", "line-NW")),  # no line sees this view
+])
+def test_a_mutant_that_changes_a_witness_move_withdraws_that_witness(label, withdrawn, kept):
+    verdict = prove(next(m for m in MUTANTS if m.label == label).table)["P4"]
+    assert withdrawn not in verdict.witnesses and set(kept) <= set(verdict.witnesses)
+    assert verdict.lower == "n-1"
+
+
+def test_a_table_with_no_witness_claims_no_lower_bound():
+    # The vertical line's top and both diagonals' far ends stay: no line shortens.
+    table = paper_table().with_move("000100", "stay").with_move("001000", "stay")
+    verdict = prove(table)["P4"]
+    assert (verdict.lower, verdict.witnesses) == (None, ())
+    assert "n-1 for every n" not in verdict.argument

@@ -74,6 +74,9 @@ class ProofResult(Study):
                          f"{p['argument']}")
             if p["trace"]:
                 lines.append(f"{'':<12} counterexample from a patch of n = {p['n']}: {report_dir}/{p['trace']}")
+            if p.get("lower_bound"):
+                lines.append(f"{'':<12} worst-case epochs >= {p['lower_bound']} for every n (witnesses: "
+                             f"{', '.join(p['witnesses'])})" + (f", <= {p['bound']}" if p["bound"] else ""))
             if p["parts"]:
                 lines.append(f"{'':<12} half-planes: " + "; ".join(f"{k} {s}" for k, s in p["parts"].items()))
             if p["reason"]:
@@ -114,10 +117,12 @@ def _proof_document(table: RuleTable, verdicts: dict, scheduler: str, agreement:
                            "trace": f"prove/{pid}-n{v.trace['n']}.json" if v.trace else None,
                            "n": v.trace["n"] if v.trace else None, "argument": v.argument, "reason": v.reason,
                            "premises": list(v.premises) if v.status == "proven" else [],
-                           "parts": v.parts, "bound": v.bound}
+                           "parts": v.parts, "bound": v.bound, "lower_bound": v.lower,
+                           "witnesses": list(v.witnesses)}
     return {"algorithm": table.name, "scheduler": scheduler, "agreement": agreement,
             "multiplicity": multiplicity, "properties": properties,
-            "summary_line": every_n_line({pid: v.status for pid, v in verdicts.items()})}
+            "summary_line": every_n_line({pid: v.status for pid, v in verdicts.items()},
+                                         (verdicts["P4"].lower, verdicts["P4"].bound))}
 
 
 def prove(table="paper", *, scheduler: str = "ssync", agreement: str = "one-axis",

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..checking.run import RunResult, property_rows
 from ..models.epochs import bounds
-from ..studies.locality import every_n, every_n_line
+from ..studies.locality import every_n, every_n_epochs, every_n_line
 from ..traces.document import trace_text
 from ..traces.provenance import command_text
 from ..world.rules import table_document
@@ -179,7 +179,8 @@ def _epochs_rows(result: RunResult) -> list[tuple]:
 def summary_line(result: RunResult) -> str:
     """The fixed last line of every run: the verdict of the search, then what the cutoff
     arguments say for every n (which never changes the verdict or the exit status)."""
-    return f"{_verdict(result)} {every_n_line(_every_n(result))}"
+    epochs = every_n_epochs(result.table, result.scheduler, result.agreement, result.multiplicity)
+    return f"{_verdict(result)} {every_n_line(_every_n(result), epochs)}"
 
 
 def _verdict(result: RunResult) -> str:

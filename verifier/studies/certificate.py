@@ -18,7 +18,11 @@ read:
 - **P2** lists each (half-plane, slack set, view, frame) case of its condition with its
   outcome, and the patch of each case that moves across;
 - the **chains** (P3-livelock's potential, P4, P3 from its halves) name their premises;
-  P5 is ``bounded``.
+  P5 is ``bounded``;
+- **P4's lower bound** lists every parametric witness (a line of robots in one direction)
+  with the patch of each of its robot types (anchor, middle, far end: every robot
+  activated, in the first frame), the moves the witness allows and whether the type makes one,
+  and the bound (``n-1``) when some witness holds.
 """
 
 from __future__ import annotations
@@ -34,7 +38,18 @@ from ..traces.provenance import table_digest
 from ..world.configuration import FRAME_NAMES
 from ..world.grid import MOVE_NAMES, view_key
 from ..world.rules import RuleTable, table_document
-from .locality import ARGUMENTS, HALF_PLANES, POTENTIALS, Patch, Verdict, escapes, outcome, plane_cases
+from .locality import (
+    ARGUMENTS,
+    HALF_PLANES,
+    POTENTIALS,
+    WITNESSES,
+    Patch,
+    Verdict,
+    escapes,
+    outcome,
+    plane_cases,
+    witness_cases,
+)
 
 __all__ = ["FORMAT", "EXPLICIT_LIMIT", "canonical_listing", "certificate", "write_certificate",
            "check_certificate_path"]
@@ -91,6 +106,19 @@ def _polygon_record(verdict: Verdict, ssync, model) -> dict:
             "count": len(cases), "parts": verdict.parts, "cases": cases}
 
 
+def _witness_record(verdict: Verdict, ssync) -> dict:
+    """P4's lower bound: every witness of :data:`~verifier.studies.locality.WITNESSES`, each
+    robot type's patch (every robot activated: one FSYNC round), the moves it allows and
+    whether the robot makes one."""
+    witnesses = []
+    for witness in WITNESSES:
+        types = [{"type": name, "robots": _rows("P4", patch), "allowed": [MOVE_NAMES[m] for m in allowed],
+                  "outcome": "holds" if holds else "fails"}
+                 for name, patch, allowed, holds in witness_cases(ssync, witness)]
+        witnesses.append({"id": witness.id, "direction": MOVE_NAMES[witness.direction], "types": types})
+    return {"lower_bound": verdict.lower, "witnesses": witnesses}
+
+
 def _chain_record(pid: str, verdict: Verdict) -> dict:
     record = {"status": verdict.status, "premises": list(verdict.premises)}
     if pid == "P3-livelock":
@@ -119,6 +147,7 @@ def certificate(table: RuleTable, verdicts: dict[str, Verdict], *, scheduler: st
             claims[pid] = _polygon_record(verdict, ssync, model)
         else:
             claims[pid] = _chain_record(pid, verdict)
+    claims["P4"] |= _witness_record(verdicts["P4"], ssync)
     return {"certificate": FORMAT, "algorithm": table.name, "table": table_document(table),
             "table_sha256": table_digest(table), "scheduler": scheduler, "agreement": agreement,
             "multiplicity": multiplicity, "frames": [FRAME_NAMES[f] for f in ssync.frames], "claims": claims}

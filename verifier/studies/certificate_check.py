@@ -14,7 +14,13 @@ the rule-table reader come from :mod:`verifier.world`. It checks
     status is the one its outcomes give (P2: each half-plane's too);
 (c) **premises**: each argument and chain names the premises its statement uses, and a
     proven claim's premises are proven in the same certificate;
-(d) the **table**: its SHA-256 is the one recorded.
+(d) the **table**: its SHA-256 is the one recorded;
+(e) **P4's lower bound**: for each of the six directions ``d`` the line of robots
+    ``i·d`` is a witness when, in the first frame and with every robot activated, its
+    anchor (seeing only ``d``) stays, a middle robot (seeing ``d`` and ``-d``) stays or
+    moves ``-d`` and its far end (seeing only ``-d``) moves ``-d``: then each round shortens the line by one
+    vertex whatever its length, so n robots on it gather in exactly n - 1 rounds, each an
+    epoch. The bound ``n-1`` is recorded exactly when some witness holds.
 
 A certificate that fails any of these is refused with one line (:class:`Refused`, exit 2).
 """
@@ -466,6 +472,43 @@ class _Checker:
             if record.get(name) != value:
                 self.refuse(f"{pid}: {name} {record.get(name)!r}, its argument gives {value!r}")
 
+    def lower_bound(self) -> None:
+        """P4's lower bound: each line witness (module docstring, (e)), re-run type by type."""
+        record = self.claims["P4"]
+        listed = record.get("witnesses")
+        if listed is None:
+            # A certificate of the first format claims no lower bound; it is not read.
+            if record.get("lower_bound") is not None:
+                self.refuse("P4: lower bound recorded without the witnesses that prove it")
+            return
+        if [w.get("id") for w in listed] != [f"line-{MOVE_NAMES[d]}" for d in range(6)]:
+            self.refuse(f"P4: witnesses {[w.get('id') for w in listed]}, the argument reads "
+                        f"{[f'line-{MOVE_NAMES[d]}' for d in range(6)]}")
+        f, holding = self.frames[0], []
+        for d, witness in enumerate(listed):
+            back = (d + 3) % 6
+            types = (("anchor", (d,), (STAY,)), ("middle", (d, back), (STAY, back)), ("far end", (back,), (back,)))
+            if witness["direction"] != MOVE_NAMES[d] or [t["type"] for t in witness["types"]] != [t[0] for t in types]:
+                self.refuse(f"P4: witness {witness['id']} does not list the anchor, middle and far end of its line")
+            holds = True
+            for (name, occupied, allowed), found in zip(types, witness["types"]):
+                robots = [(0, 0, f, 1, 1, True)] + [(OFFSETS[e][0], OFFSETS[e][1], f, 1, 1, False) for e in occupied]
+                names = [MOVE_NAMES[m] for m in allowed]
+                if _key(found["robots"], False) != _key(robots, False) or found["allowed"] != names:
+                    self.refuse(f"P4: witness {witness['id']}'s {name} is not its line's {name} allowed "
+                                f"{', '.join(names)}")
+                self.rerun += 1
+                outcome = "holds" if Round(self.moves, robots, everybody=True).moves[0] in allowed else "fails"
+                if found["outcome"] != outcome:
+                    self.refuse(f"P4: witness {witness['id']}'s {name} has outcome {found['outcome']!r}, its "
+                                f"round shows {outcome!r}")
+                holds = holds and outcome == "holds"
+            if holds:
+                holding.append(witness["id"])
+        expected = "n-1" if holding else None
+        if record.get("lower_bound") != expected:
+            self.refuse(f"P4: lower bound {record.get('lower_bound')!r}, its witnesses give {expected!r}")
+
     def livelock(self) -> None:
         """P3-livelock: proven by a potential of :data:`POTENTIALS` whose premises are proven."""
         potential = self.claims["P3-livelock"].get("potential")
@@ -504,6 +547,7 @@ class _Checker:
         self.polygon()
         self.livelock()
         self.chain("P4", "chain", PREMISES["P4"], bound=EPOCH_BOUND)
+        self.lower_bound()
         self.theorem_2()
         self.method("P5", "none")
         self.claim("P5", "bounded")

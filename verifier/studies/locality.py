@@ -153,7 +153,23 @@ A schedule that gathers in epoch ``T`` is not gathered after epoch ``T - 1``:
 ``k`` vertices has ``(h_max - h_min) + w <= 2(k - 1)`` (a spanning tree's ``k - 1``
 edges each change ``|c| + |h|`` by 2, and both ranges are read along its paths),
 so ``T <= 2(n - 1)``: within Theorem 4's ``5/2 (n + 1)`` and the follow-up's ``2n``
-for every n. The exact ``n - 1`` that ``verify`` measures is not proven.
+for every n. The exact ``n - 1`` that ``verify`` measures is not proven as an upper bound.
+
+**P4's lower bound** (worst-case epochs ``>= n - 1`` for every n), by a parametric
+witness (:data:`WITNESSES`), cutoff 3. The line ``L_m(d)`` of ``m`` vertices ``i·d``
+(``0 <= i < m``, one direction ``d``) has three robot types: its anchor ``(0, 0)`` sees
+only ``d``, a middle robot sees ``d`` and ``-d`` (the middle is translation-invariant:
+every middle robot has the same view), its far end sees only ``-d``. If, in the
+agreement's first frame, the anchor stays, a middle robot stays or moves ``-d`` and the
+far end moves ``-d`` (three patches: each type with its neighbours), one FSYNC round takes
+``L_m(d)`` to ``L_{m-1}(d)`` for every ``m >= 2`` (the robots of a vertex, of one frame
+and one view, move together), and only these moves do (``m = 2`` fixes the ends,
+``m = 3`` the middle), so the run from ``L_n(d)`` is first gathered after round
+``n - 1``: an argument on the shape, not on n. Activating every robot each round is an
+SSYNC schedule whose every round is an epoch, and under FSYNC it is the only run, so the
+worst case is at least ``n - 1`` under both. For Algorithm 1 the vertical line (the top
+moves S) and both diagonals (the top end moves SE or SW) are witnesses. The lower bound
+needs no premise; a table whose witness' robots move otherwise withdraws that witness.
 
 Each proven claim lists its *premises* (the claims its argument uses): P1 <= P1e,
 P3 <= its three halves, P3-livelock <= the potential's, P4 <= P1, L2, P2. A claim
@@ -177,11 +193,12 @@ from ..properties.catalog import PROPERTIES
 from ..traces.document import build_trace, pick_robots, swarm_of_state
 from ..traces.replay import ReplayError, replay
 from ..world.configuration import Group, vertices
-from ..world.grid import DIRECTIONS, NE, NW, OFFSETS, SE, STAY, SW, N, S, bounding_polygon, is_connected
+from ..world.grid import DIRECTIONS, MOVE_NAMES, NE, NW, OFFSETS, SE, STAY, SW, N, S, bounding_polygon, is_connected
 from ..world.rules import RuleTable
 
 __all__ = ["Patch", "Verdict", "ARGUMENTS", "BOUNDED", "HALF_PLANES", "crossing_sets", "POTENTIALS", "EPOCH_CHAIN", "STATUSES",
-           "outcome", "plane_cases", "escapes", "prove", "polygon_verdict", "livelock_verdict", "epoch_verdict", "every_n", "every_n_line"]
+           "Witness", "WITNESSES", "WITNESS_CUTOFF", "witness_types", "witness_cases", "lower_bound_witnesses",
+           "outcome", "plane_cases", "escapes", "prove", "polygon_verdict", "livelock_verdict", "epoch_verdict", "every_n", "every_n_epochs", "every_n_line", "facts_of"]
 
 STATUSES = ("proven", "violated", "inconclusive", "bounded")
 
@@ -224,6 +241,10 @@ class Verdict:
     parts: dict[str, str] | None = None
     #: P4: the bound on the worst-case epochs it proves, as a function of n.
     bound: str | None = None
+    #: P4: the lower bound on the worst-case epochs its witnesses prove (``"n-1"``), else ``None``.
+    lower: str | None = None
+    #: P4: the ids of the parametric witnesses that hold (:data:`WITNESSES`).
+    witnesses: tuple[str, ...] = ()
 
 
 # ------------------------------------------------------------------ patches
@@ -648,21 +669,104 @@ def _within(bound: tuple[int, int], limit: tuple[Fraction, Fraction]) -> bool:
     return a <= a2 and a + b <= a2 + b2
 
 
-def epoch_verdict(verdicts: dict[str, Verdict]) -> Verdict:
+def epoch_verdict(verdicts: dict[str, Verdict], witnesses: tuple[str, ...] = (), witness_patches: int = 0) -> Verdict:
     """P4's bound for every n by the chain of the module docstring (premises
     :data:`EPOCH_CHAIN`): proven when they are and the bound is within Theorem 4's
-    ``5/2 (n + 1)``, else bounded."""
+    ``5/2 (n + 1)``, else bounded.
+
+    ``witnesses`` are the ids of the :data:`WITNESSES` that hold (:func:`witness_cases`),
+    ``witness_patches`` how many robot types they read: when one holds, the verdict also
+    carries the lower bound ``n - 1`` for every n, which needs no premise (it is one
+    run), whatever the status of the upper bound.
+    """
     missing = [p for p in EPOCH_CHAIN if verdicts[p].status != "proven"]
     text = ("H_t drops a layer per epoch before gathering (P1, L2), a non-gathered swarm stays above the "
             "polygon's lowest vertex (P2), and a connected start has height range + width <= 2(n-1): "
             "worst-case epochs <= 2(n-1)")
+    if witnesses:
+        text = (f"worst-case epochs >= n-1 for every n (witness {witnesses[0]}: the line of n robots whose "
+                f"far end steps back onto its neighbour each round, {witness_patches} robot types checked; "
+                f"an FSYNC run, so an SSYNC schedule of one epoch a round); {text}")
+    found = dict(cutoff=WITNESS_CUTOFF if witness_patches else None, patches=witness_patches,
+                 lower="n-1" if witnesses else None, witnesses=tuple(witnesses))
     if missing:
-        return Verdict("P4", "bounded", text, reason="premises not proven: " + ", ".join(missing))
+        return Verdict("P4", "bounded", text, reason="premises not proven: " + ", ".join(missing), **found)
     within = [name for name, limit in (("the follow-up's 2n", (2, 0)), ("Theorem 4's 5/2 (n+1)", (Fraction(5, 2),) * 2))
               if _within(EPOCH_BOUND, limit)]
     if "Theorem 4's 5/2 (n+1)" not in within:
-        return Verdict("P4", "bounded", text, reason="the chain's bound exceeds 5/2 (n+1)")
-    return Verdict("P4", "proven", f"{text}, within {' and '.join(within)}", premises=EPOCH_CHAIN, bound="2(n-1)")
+        return Verdict("P4", "bounded", text, reason="the chain's bound exceeds 5/2 (n+1)", **found)
+    return Verdict("P4", "proven", f"{text}, within {' and '.join(within)}", premises=EPOCH_CHAIN, bound="2(n-1)",
+                   **found)
+
+
+# ------------------------------------------------------------------ P4: a parametric witness of n - 1
+
+class Witness(NamedTuple):
+    """A parametric witness of the lower bound: the line ``L_m(d) = {i·d : 0 <= i < m}``
+    of ``m`` vertices from its *anchor* ``(0, 0)`` in direction ``d`` (``direction``), every
+    robot in the agreement's first frame."""
+
+    id: str
+    direction: int
+
+
+WITNESSES = tuple(Witness(f"line-{MOVE_NAMES[d]}", d) for d in DIRECTIONS)
+#: The most robots a witness' patch holds: a middle robot and its two neighbours.
+WITNESS_CUTOFF = 3
+
+
+def _back(d: int) -> int:
+    """The direction opposite ``d`` (the directions run clockwise, six of them)."""
+    return (d + 3) % 6
+
+
+def witness_types(witness: Witness) -> tuple[tuple[str, tuple[int, ...], tuple[int, ...]], ...]:
+    """The robot types of ``L_m(d)`` for ``m >= 2``: ``(type, occupied directions of its
+    view, the moves the witness allows)``. The anchor stays, a middle robot stays or steps
+    back, the far end steps back onto its neighbour (``m = 2`` has no middle robot). These
+    are exactly the moves that take ``L_m(d)`` to ``L_{m-1}(d)`` for every ``m >= 2``
+    (``m = 2`` fixes the ends, ``m = 3`` the middle)."""
+    d, back = witness.direction, _back(witness.direction)
+    return (("anchor", (d,), (STAY,)), ("middle", (d, back), (STAY, back)), ("far end", (back,), (back,)))
+
+
+def witness_cases(ssync, witness: Witness) -> list[tuple[str, Patch, tuple[int, ...], bool]]:
+    """Each robot type of the witness as ``(type, patch, allowed moves, holds)``: the patch is
+    the robot (group 0) and its neighbours, all in the first frame and all activated (an
+    FSYNC round), and ``holds`` says the robot's move in it is an allowed one."""
+    f = ssync.frames[0]
+    cases = []
+    for name, occupied, allowed in witness_types(witness):
+        groups = ((0, 0, f, 1),) + tuple((*OFFSETS[d][:2], f, 1) for d in occupied)
+        patch = Patch(groups, tuple((i, 1) for i in range(len(groups))))
+        cases.append((name, patch, allowed, ssync.moves(list(groups))[0] in allowed))
+    return cases
+
+
+def lower_bound_witnesses(ssync) -> tuple[tuple[str, ...], int]:
+    """The ids of the :data:`WITNESSES` whose every robot type holds, and how many types
+    were checked.
+
+    The argument (for every n, by induction on ``m``, not on n): every robot of ``L_m(d)``
+    sees one of its three types' views, a view reads only the six neighbours, and the
+    middle ones are translates of each other. If the anchor stays, the middle robots stay
+    (or all step back) and the far end's robots step back (the robots of a vertex share its
+    view and, here, the first frame, so they move together), one FSYNC round takes
+    ``L_m(d)`` to ``L_{m-1}(d)`` for every ``m >= 2``, so the
+    run from ``L_n(d)``, an initial configuration of n robots on distinct vertices, is
+    first gathered after round ``n - 1``. Activating everybody in every round is an SSYNC
+    schedule in which each round is an epoch (docs/spec.md §6), and under FSYNC it is the
+    only run: the worst-case epochs of n robots are at least ``n - 1`` for every n, under
+    both schedulers, in the setting's first frame (the adversary chooses the frames with
+    explicit frames; an invariant table ignores them).
+    """
+    holding, checked = [], 0
+    for witness in WITNESSES:
+        cases = witness_cases(ssync, witness)
+        checked += len(cases)
+        if all(holds for *_, holds in cases):
+            holding.append(witness.id)
+    return tuple(holding), checked
 
 
 def prove(table: RuleTable, *, scheduler: str = "ssync", agreement: str = "one-axis",
@@ -688,7 +792,7 @@ def prove(table: RuleTable, *, scheduler: str = "ssync", agreement: str = "one-a
         verdicts[pid] = Verdict(pid, "bounded", text)
     verdicts["P2"] = polygon_verdict(ssync, model)
     verdicts["P3-livelock"] = livelock_verdict(verdicts)
-    verdicts["P4"] = epoch_verdict(verdicts)
+    verdicts["P4"] = epoch_verdict(verdicts, *lower_bound_witnesses(ssync))
     verdicts["P3"] = _theorem_2(verdicts)
     return {pid: verdicts[pid] for pid in _ORDER}
 
@@ -714,29 +818,37 @@ def _theorem_2(verdicts: dict[str, Verdict]) -> Verdict:
 
 
 @lru_cache(maxsize=64)
-def statuses_of(moves: tuple, scheduler: str, agreement: str, multiplicity: bool) -> tuple:
-    """The statuses :func:`prove` gives, kept in :mod:`verifier.cache` under the table's
-    digest, the setting and the digest of the package's source (so an entry is never read
-    by other code than the one that computed it): computed, they add 0.2 s to every check,
-    however small."""
+def facts_of(moves: tuple, scheduler: str, agreement: str, multiplicity: bool) -> tuple[tuple, tuple]:
+    """The statuses :func:`prove` gives and P4's ``(lower, upper)`` bounds on the worst-case
+    epochs (``"n-1"``, ``"2(n-1)"`` or ``None``), kept in :mod:`verifier.cache` under the
+    table's digest, the setting and the digest of the package's source (so an entry is
+    never read by other code than the one that computed it): computed, they add 0.2 s to
+    every check, however small."""
     from ..cache import key, load, source_digest, store
     from ..traces.provenance import table_digest
     table = RuleTable("table", moves)
     digest = key("every-n", {"table_sha256": table_digest(table), "scheduler": scheduler,
                              "agreement": agreement, "multiplicity": multiplicity, "code": source_digest()})
     cached = load("every-n", digest)
-    if _is_statuses(cached):
-        return tuple(map(tuple, cached))
+    if _is_facts(cached):
+        return tuple(map(tuple, cached["statuses"])), tuple(cached["epochs"])
     found = prove(table, scheduler=scheduler, agreement=agreement, multiplicity=multiplicity)
     statuses = tuple((pid, v.status) for pid, v in found.items())
-    store("every-n", digest, [list(pair) for pair in statuses])
-    return statuses
+    epochs = (found["P4"].lower, found["P4"].bound)
+    store("every-n", digest, {"statuses": [list(pair) for pair in statuses], "epochs": list(epochs)})
+    return statuses, epochs
 
 
-def _is_statuses(value) -> bool:
-    """Whether a cache entry's value is a list of statuses, one per property in :func:`prove`'s order."""
-    return (isinstance(value, list) and [p[0] if isinstance(p, list) and len(p) == 2 else None for p in value]
-            == list(_ORDER) and all(p[1] in STATUSES for p in value))
+def _is_facts(value) -> bool:
+    """Whether a cache entry's value is :func:`facts_of`'s: a status per property in
+    :func:`prove`'s order, and two bounds."""
+    if not (isinstance(value, dict) and isinstance(value.get("statuses"), list)
+            and isinstance(value.get("epochs"), list) and len(value["epochs"]) == 2):
+        return False
+    statuses = value["statuses"]
+    return ([p[0] if isinstance(p, list) and len(p) == 2 else None for p in statuses] == list(_ORDER)
+            and all(p[1] in STATUSES for p in statuses)
+            and all(b is None or isinstance(b, str) for b in value["epochs"]))
 
 
 def every_n(table: RuleTable, scheduler: str, agreement: str, multiplicity: bool) -> dict[str, str]:
@@ -744,11 +856,26 @@ def every_n(table: RuleTable, scheduler: str, agreement: str, multiplicity: bool
     report shows in its "every n" column. Under ASYNC every property is ``bounded``."""
     if scheduler not in ("ssync", "fsync"):
         return {pid: "bounded" for pid in _ORDER}
-    return dict(statuses_of(tuple(table.moves), scheduler, agreement, multiplicity))
+    return dict(facts_of(tuple(table.moves), scheduler, agreement, multiplicity)[0])
 
 
-def every_n_line(statuses: dict[str, str]) -> str:
-    """One sentence: which properties hold for every n, and which only as far as searched."""
+def every_n_epochs(table: RuleTable, scheduler: str, agreement: str, multiplicity: bool) -> tuple:
+    """P4's ``(lower, upper)`` bounds on the worst-case epochs for every n (cached), each
+    ``None`` when not proven; ``(None, None)`` under ASYNC."""
+    if scheduler not in ("ssync", "fsync"):
+        return None, None
+    return facts_of(tuple(table.moves), scheduler, agreement, multiplicity)[1]
+
+
+def every_n_line(statuses: dict[str, str], epochs: tuple = (None, None)) -> str:
+    """One sentence: which properties hold for every n, and which only as far as searched;
+    then P4's bounds on the worst-case epochs for every n (``epochs``: lower, upper), and
+    that the exact worst case is bounded unless they meet."""
     parts = [f"{status} {', '.join(pid for pid, s in statuses.items() if s == status)}"
              for status in STATUSES if status in statuses.values()]
-    return "Every n (verify prove): " + "; ".join(parts) + "."
+    line = "Every n (verify prove): " + "; ".join(parts) + "."
+    lower, upper = epochs
+    bounds = [f">= {lower}" for _ in [lower] if lower] + [f"<= {upper}" for _ in [upper] if upper]
+    if bounds and lower != upper:
+        line += f" Worst-case epochs for every n: {', '.join(bounds)}; the exact value bounded."
+    return line
