@@ -1,6 +1,6 @@
 """The catalog names every place that implements a property (issue #20): each name exists,
-each replay check has a branch for its property, and every cutoff argument and bounded
-reason of ``verify prove`` belongs to a row."""
+each replay check has a branch for its property, and every cutoff argument of ``verify
+prove`` belongs to a row."""
 
 import importlib
 import inspect
@@ -8,7 +8,7 @@ import inspect
 import pytest
 
 from verifier.properties.catalog import PROPERTIES, Checks
-from verifier.studies.locality import ARGUMENTS, BOUNDED
+from verifier.studies.locality import ARGUMENTS
 
 
 def resolve(name: str):
@@ -53,10 +53,9 @@ def test_every_replay_check_has_a_branch_for_its_property(prop):
         assert f'"{prop.id}"' in inspect.getsource(resolve(name)), name
 
 
-def test_every_argument_and_bounded_reason_belongs_to_a_row():
+def test_every_argument_belongs_to_a_row():
     named = {name for p in PROPERTIES for name in p.checks.prove}
     assert {f"verifier.studies.locality.ARGUMENTS[{a.id}]" for a in ARGUMENTS} <= named
-    assert {f"verifier.studies.locality.BOUNDED[{key}]" for key in BOUNDED} <= named
 
 
 def test_a_wrong_name_is_caught():

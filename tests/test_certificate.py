@@ -67,7 +67,7 @@ def test_the_papers_certificate_round_trips_through_the_cli(tmp_path):
     code, out, err = _cli("prove", "--check", path)
     assert (code, err) == (0, "")
     assert out.startswith(f"{path}: valid certificate of 'paper' (table sha256 ")
-    assert out.rstrip().endswith("bounded P5 (4963 rounds re-run)") and out.count("\n") == 1
+    assert out.rstrip().endswith("P5, L2, L3, L4, L5, L6 (4963 rounds re-run)") and out.count("\n") == 1
 
 
 def test_a_file_the_tool_did_not_write_is_never_overwritten(tmp_path):
@@ -79,7 +79,7 @@ def test_a_file_the_tool_did_not_write_is_never_overwritten(tmp_path):
     again = tmp_path / "paper.cert.json"
     assert _cli("prove", "--certificate", again, "--report-dir", tmp_path / "a")[0] == 0
     assert _cli("prove", "--certificate", again, "--report-dir", tmp_path / "b")[0] == 0  # its own file: replaced
-    assert json.loads(again.read_text())["certificate"] == 1
+    assert json.loads(again.read_text())["certificate"] == 2
 
 
 def test_a_digested_listing_checks_and_names_its_digest(small):
@@ -163,7 +163,9 @@ TAMPERED = [
      r"P4: witness line-N's far end is not its line's far end allowed S"),
     ("a dropped witness", lambda d: d["claims"]["P4"]["witnesses"].pop(1), r"P4: witnesses \['line-N', 'line-SE'"),
     ("a lower bound without witnesses", lambda d: d["claims"]["P4"].pop("witnesses"),
-     r"P4: lower bound recorded without the witnesses that prove it"),
+     r"\$\.claims\.P4: 'witnesses' is a required property"),
+    ("P5 without its premises", _claim("P5", premises=[]), r"P5: premises \[\], its argument uses \['L2', 'P2'\]"),
+    ("P5 bounded", _claim("P5", status="bounded"), r"P5: status 'bounded' recorded, its outcomes give 'proven'"),
     ("a lower bound withdrawn", _claim("P4", lower_bound=None), r"P4: lower bound None, its witnesses give 'n-1'"),
     ("a sharper lower bound", _claim("P4", lower_bound="n"), r"P4: lower bound 'n', its witnesses give 'n-1'"),
     ("a schema error", _patch("L2", 0, outcome="maybe"), r"\$\.claims\.L2\.patches\[0\]\.outcome: 'maybe' is not one of "),

@@ -82,9 +82,8 @@ def test_the_paper_table_is_proven_for_every_n():
     for scheduler in ("ssync", "fsync"):
         verdicts = prove(paper_table(), scheduler=scheduler)
         assert {pid for pid, v in verdicts.items() if v.status == "proven"} == {
-            "P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P3-livelock", "P4",
+            "P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P3-livelock", "P4", "P5",
             "L2", "L3", "L4", "L5", "L6"}
-        assert {pid for pid, v in verdicts.items() if v.status == "bounded"} == {"P5"}
         assert set(verdicts["P2"].parts.values()) == {"proven"} and len(verdicts["P2"].parts) == 5
         assert verdicts["P4"].bound == "2(n-1)"
     cutoffs = {pid: v.cutoff for pid, v in prove(paper_table()).items() if v.cutoff}
@@ -95,7 +94,7 @@ def test_the_paper_table_is_proven_for_every_n():
 def test_the_proof_graph_of_the_paper_table():
     premises = {pid: v.premises for pid, v in prove(paper_table()).items() if v.premises}
     assert premises == {"P1": ("P1e",), "P3": ("P3-deadlock", "P3-gathered", "P3-livelock"),
-                        "P3-livelock": ("L2", "P2"), "P4": ("P1", "L2", "P2")}
+                        "P3-livelock": ("L2", "P2"), "P4": ("P1", "L2", "P2"), "P5": ("L2", "P2")}
 
 
 # Every fourth mutant by default; every one of them (to n = 8, which asks all that n = 7 does
@@ -292,7 +291,7 @@ def test_verify_prove_writes_its_document_and_replayable_traces(tmp_path, capsys
     p1e = doc["properties"]["P1e"]
     assert (p1e["status"], p1e["cutoff"], p1e["trace"]) == ("proven", 10, None)
     assert p1e["patches"] > 0 and p1e["argument"]
-    assert doc["properties"]["P5"]["status"] == "bounded"
+    assert doc["properties"]["P5"]["status"] == "proven"
     p4 = doc["properties"]["P4"]
     assert (p4["status"], p4["bound"], p4["premises"]) == ("proven", "2(n-1)", ["P1", "L2", "P2"])
     assert doc["properties"]["P2"]["parts"]["h <= h_max"] == "proven"
@@ -326,11 +325,12 @@ def test_verify_prove_refuses_async_and_bad_tables_in_one_line(tmp_path, capsys)
 def test_the_run_report_has_an_every_n_column(tmp_path, capsys):
     assert main(["--max-robots", "3", "--report-dir", str(tmp_path), "--quiet"]) == 0
     line = capsys.readouterr().out.strip()
-    assert "Every n (verify prove): proven P1, P1e, P2, P3, P3-deadlock" in line and "bounded P5." in line
+    assert "Every n (verify prove): proven P1, P1e, P2, P3, P3-deadlock" in line and "P4, P5, L2" in line
+    assert line.endswith("Worst-case epochs for every n: >= n-1, <= 2(n-1); the exact value bounded.")
     doc = json.loads((tmp_path / "summary.json").read_text())
     assert doc["properties"]["L2"]["every_n"] == "proven"
     assert doc["properties"]["P4"]["every_n"] == "proven"
-    assert doc["properties"]["P5"]["every_n"] == "bounded"
+    assert doc["properties"]["P5"]["every_n"] == "proven"
     assert "<th>every n</th>" in (tmp_path / "index.html").read_text()
     assert "| every n |" in (tmp_path / "summary.md").read_text()
     assert main(["--max-robots", "3", "--scheduler", "async", "--report-dir", str(tmp_path), "--json"]) == 0
@@ -366,9 +366,7 @@ TABLES = [paper_table()] + [m.table for m in MUTANTS[::3]] + [_random_table(s) f
 def test_a_witness_holds_exactly_when_its_line_shortens_each_round_and_gathers_in_n_minus_1(table):
     from verifier.models.ssync import SsyncModel
     from verifier.studies.locality import WITNESSES, lower_bound_witnesses
-    from verifier.world.rules import is_invariant
-    if not is_invariant(table, "one-axis"):  # the reference runs every robot in the identity frame
-        table = RuleTable(table.name, tuple(table.moves))
+    # The witnesses put every robot in the first frame, identity, as the reference does.
     holding, checked = lower_bound_witnesses(SsyncModel(table, "one-axis", symmetry=False))
     assert checked == 3 * len(WITNESSES)
     for witness in WITNESSES:
@@ -442,3 +440,110 @@ def test_a_table_with_no_witness_claims_no_lower_bound():
     verdict = prove(table)["P4"]
     assert (verdict.lower, verdict.witnesses) == (None, ())
     assert "n-1 for every n" not in verdict.argument
+
+
+# ------------------------------------------------------------------ P5: the apex of the lower cone
+
+def _fsync_end(table, cells, limit=60):
+    """A reference FSYNC run (identity frames, plain sets): the vertex it gathers on, or None."""
+    from verifier.world.grid import OFFSETS as OFF
+    occupied = set(cells)
+    for _ in range(limit):
+        if len(occupied) == 1:
+            return next(iter(occupied))
+        moves = {p: table.moves[sum(1 << e for e in range(6) if (p[0] + OFF[e][0], p[1] + OFF[e][1]) in occupied)]
+                 for p in occupied}
+        occupied = {(c + OFF[moves[c, h]][0], h + OFF[moves[c, h]][1]) for c, h in occupied}
+    return None
+
+
+def _cone(cells):
+    return min(h + c for c, h in cells), min(h - c for c, h in cells)
+
+
+def _random_ssync_keeps_the_cone(table, cells, rng, rounds=30):
+    """Random SSYNC rounds (labelled robots, identity frames) from ``cells``: whether the cone's
+    two minima never change."""
+    from verifier.world.grid import OFFSETS as OFF
+    robots, cone = list(cells), _cone(cells)
+    for _ in range(rounds):
+        occupied = set(robots)
+        active = [i for i in range(len(robots)) if rng.random() < 0.5]
+        for i in active:
+            c, h = robots[i]
+            m = table.moves[sum(1 << e for e in range(6) if (c + OFF[e][0], h + OFF[e][1]) in occupied)]
+            robots[i] = (c + OFF[m][0], h + OFF[m][1])
+        if _cone(robots) != cone:
+            return False
+    return True
+
+
+def _starts(n):
+    from verifier.world.enumerate import fixed_configurations
+    from verifier.world.grid import unpack
+    return [list(unpack(mask)) for k in range(1, n + 1) for mask in fixed_configurations(k)]
+
+
+def test_the_papers_gathering_vertex_is_the_apex_of_every_start():
+    from verifier.studies.locality import apex
+    starts = _starts(7)
+    assert len(starts) == 1 + 3 + 11 + 44 + 186 + 814 + 3652
+    assert all(_fsync_end(paper_table(), cells) == apex(cells) for cells in starts)
+    # Not the lowest robot: the triangle gathers below its base.
+    assert _fsync_end(paper_table(), [(0, 0), (2, 0), (1, 1)]) == (1, -1)
+
+
+@pytest.mark.parametrize("table", TABLES, ids=[t.name for t in TABLES])
+def test_where_p5_is_proven_every_run_keeps_the_cone_and_gathers_on_its_apex(table):
+    from verifier.studies.locality import apex
+    # The reference runs every robot in the identity frame: one of the frame assignments a
+    # proven P5 covers.
+    verdict = prove(table)["P5"]
+    starts = _starts(5)
+    if verdict.status != "proven":
+        assert verdict.status == "bounded" and "premises not proven" in verdict.reason
+        return
+    rng = random.Random(table.name)
+    for cells in starts:
+        end = _fsync_end(table, cells)
+        assert end is None or end == apex(cells), (table.name, cells)
+        assert _random_ssync_keeps_the_cone(table, cells, rng), (table.name, cells)
+
+
+def _p5_agrees(table, max_robots, **options):
+    verdict = prove(table, **options)["P5"]
+    if verdict.status == "proven":
+        found = run(table, max_robots=max_robots, properties=("P5",), **options).violations
+        assert "P5" not in found, f"{table.name}: P5 proven but violated at n = {found['P5'].n}"
+    return verdict.status
+
+
+def test_p5_proven_is_never_violated_in_the_bounded_search_on_mutants():
+    statuses = [_p5_agrees(m.table, 6) for m in MUTANTS[::4]]
+    assert "proven" in statuses and "bounded" in statuses
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mutant", MUTANTS, ids=[m.label for m in MUTANTS])
+def test_p5_proven_is_never_violated_on_every_mutant_to_8(mutant):
+    _p5_agrees(mutant.table, 8)
+
+
+def test_p5_agrees_under_fsync_with_multiplicity_and_explicit_frames():
+    for mutant in MUTANTS[3::20]:
+        _p5_agrees(mutant.table, 5, scheduler="fsync")
+        _p5_agrees(mutant.table, 4, multiplicity=True)
+    for seed in (0, 3, 4, 11):
+        _p5_agrees(_paper_with_two_changes(seed), 4)
+
+
+@pytest.mark.parametrize("label, premise", [
+    ("110000/100001: stay -> NE", "L2"),    # breaks P5 at n = 3: a robot moves up, h + c grows
+    ("111001/110011: stay -> SW", "P2"),    # breaks P5 at n = 5: a robot crosses the cone's left side
+])
+def test_a_mutant_that_moves_the_gathering_point_withdraws_p5(label, premise):
+    table = next(m for m in MUTANTS if m.label == label).table
+    verdicts = prove(table)
+    assert verdicts[premise].status != "proven"
+    assert verdicts["P5"].status == "bounded" and premise in verdicts["P5"].reason
+    assert "P5" in run(table, max_robots=5, properties=("P5",)).violations

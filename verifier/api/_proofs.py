@@ -150,7 +150,7 @@ def prove(table="paper", *, scheduler: str = "ssync", agreement: str = "one-axis
     >>> import verifier
     >>> proof = verifier.prove("paper")
     >>> proof.statuses["L2"], proof.statuses["P3"], proof.statuses["P5"]
-    ('proven', 'proven', 'bounded')
+    ('proven', 'proven', 'proven')
     >>> verifier.prove("paper", agreement="direction-only").traces["P1e"].n
     4
     """

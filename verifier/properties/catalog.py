@@ -43,7 +43,6 @@ _ROUNDS = "verifier.engine.rounds."
 _ROUND_REPLAY = ("verifier.traces.replay.round_violation",)
 _BOTH_REPLAYS = _ROUND_REPLAY + ("verifier.traces.replay.event_violation",)
 _ARGUMENT = "verifier.studies.locality.ARGUMENTS[{}]"
-_BOUNDED = "verifier.studies.locality.BOUNDED[{}]"
 
 
 class Property(NamedTuple):
@@ -82,7 +81,9 @@ PROPERTIES = (
     Property("P5", "Gupta & Kulkarni", "every schedule that gathers gathers on the same vertex",
              Checks(python=("verifier.properties.gathering_point.gathering_pair",), asynchronous=(),
                     compiled=("verifier.engine.gathering.reachable_point_counts",),
-                    replay=("verifier.traces.replay.replay_pair",), prove=(_BOUNDED.format("P5"),))),
+                    replay=("verifier.traces.replay.replay_pair",),
+                    prove=("verifier.studies.locality.GATHERING_POINT_CHAIN",
+                           "verifier.studies.locality.gathering_point_verdict"))),
     Property("L2", "Lemma 2", "robots on H_t move strictly down; no move goes up",
              Checks(python=(_LOCAL + "top_layer_not_descending",), asynchronous=(),
                     compiled=(_ROUNDS + "NO_DESCENT",), replay=_ROUND_REPLAY, prove=(_ARGUMENT.format("L2"),))),

@@ -17,8 +17,8 @@ read:
   outcome is not ``holds``;
 - **P2** lists each (half-plane, slack set, view, frame) case of its condition with its
   outcome, and the patch of each case that moves across;
-- the **chains** (P3-livelock's potential, P4, P3 from its halves) name their premises;
-  P5 is ``bounded``;
+- the **chains** (P3-livelock's potential, P4, P3 from its halves, P5's cone) name their
+  premises;
 - **P4's lower bound** lists every parametric witness (a line of robots in one direction)
   with the patch of each of its robot types (anchor, middle, far end: every robot
   activated, in the first frame), the moves the witness allows and whether the type makes one,
@@ -54,8 +54,9 @@ from .locality import (
 __all__ = ["FORMAT", "EXPLICIT_LIMIT", "canonical_listing", "certificate", "write_certificate",
            "check_certificate_path"]
 
-#: The certificate format's version (the document's ``certificate`` field).
-FORMAT = 1
+#: The certificate format's version (the document's ``certificate`` field): 2 adds P4's
+#: witnesses and P5's cone.
+FORMAT = 2
 #: The most patches an argument lists one by one; above it, their count and a digest.
 EXPLICIT_LIMIT = 5000
 #: The arguments whose two robots of interest are groups 0 and 1 (an edge); elsewhere the
@@ -128,7 +129,9 @@ def _chain_record(pid: str, verdict: Verdict) -> dict:
         return record | {"method": "chain", "bound": verdict.bound}
     if pid == "P3":
         return record | {"method": "halves"}
-    return record | {"method": "none"}
+    if pid == "P5":
+        return record | {"method": "cone"}
+    raise ValueError(f"no certificate record for {pid}")
 
 
 def certificate(table: RuleTable, verdicts: dict[str, Verdict], *, scheduler: str, agreement: str,

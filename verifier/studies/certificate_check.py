@@ -20,7 +20,12 @@ the rule-table reader come from :mod:`verifier.world`. It checks
     anchor (seeing only ``d``) stays, a middle robot (seeing ``d`` and ``-d``) stays or
     moves ``-d`` and its far end (seeing only ``-d``) moves ``-d``: then each round shortens the line by one
     vertex whatever its length, so n robots on it gather in exactly n - 1 rounds, each an
-    epoch. The bound ``n-1`` is recorded exactly when some witness holds.
+    epoch. The bound ``n-1`` is recorded exactly when some witness holds;
+(f) **P5's cone**: proven exactly when L2 (no move goes up, so no robot's ``h + c`` or
+    ``h - c`` grows) and P2 (whose lower diagonal half-planes' check, no view with the
+    cells beyond a side empty moves across it, does not read the bound, so the minima of
+    ``h + c`` and ``h - c`` never fall) are: a gathered vertex is then the apex of the
+    start's lower cone.
 
 A certificate that fails any of these is refused with one line (:class:`Refused`, exit 2).
 """
@@ -44,7 +49,8 @@ N, NE, SE, S, SW, NW = range(6)
 CLAIMS = ("P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P3-livelock", "P4", "P5",
           "L2", "L3", "L4", "L5", "L6")
 #: The premises each argument's statement uses.
-PREMISES = {"P1": ("P1e",), "P3": ("P3-deadlock", "P3-gathered", "P3-livelock"), "P4": ("P1", "L2", "P2")}
+PREMISES = {"P1": ("P1e",), "P3": ("P3-deadlock", "P3-gathered", "P3-livelock"), "P4": ("P1", "L2", "P2"),
+            "P5": ("L2", "P2")}
 #: P3-livelock's potentials and the claims that make each one a ranking function.
 POTENTIALS = {"sum-h": ("L2", "P2")}
 #: P4's bound on the worst-case epochs, given its premises.
@@ -475,12 +481,7 @@ class _Checker:
     def lower_bound(self) -> None:
         """P4's lower bound: each line witness (module docstring, (e)), re-run type by type."""
         record = self.claims["P4"]
-        listed = record.get("witnesses")
-        if listed is None:
-            # A certificate of the first format claims no lower bound; it is not read.
-            if record.get("lower_bound") is not None:
-                self.refuse("P4: lower bound recorded without the witnesses that prove it")
-            return
+        listed = record["witnesses"]
         if [w.get("id") for w in listed] != [f"line-{MOVE_NAMES[d]}" for d in range(6)]:
             self.refuse(f"P4: witnesses {[w.get('id') for w in listed]}, the argument reads "
                         f"{[f'line-{MOVE_NAMES[d]}' for d in range(6)]}")
@@ -549,10 +550,7 @@ class _Checker:
         self.chain("P4", "chain", PREMISES["P4"], bound=EPOCH_BOUND)
         self.lower_bound()
         self.theorem_2()
-        self.method("P5", "none")
-        self.claim("P5", "bounded")
-        if self.claims["P5"]["premises"]:
-            self.refuse(f"P5: premises {self.claims['P5']['premises']}, it has no argument")
+        self.chain("P5", "cone", PREMISES["P5"])
         self.premises_proven()
         by_status: dict[str, list[str]] = {}
         for pid in CLAIMS:

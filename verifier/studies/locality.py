@@ -172,10 +172,25 @@ moves S) and both diagonals (the top end moves SE or SW) are witnesses. The lowe
 needs no premise; a table whose witness' robots move otherwise withdraws that witness.
 
 Each proven claim lists its *premises* (the claims its argument uses): P1 <= P1e,
-P3 <= its three halves, P3-livelock <= the potential's, P4 <= P1, L2, P2. A claim
+P3 <= its three halves, P3-livelock <= the potential's, P4 <= P1, L2, P2, P5 <= L2, P2. A claim
 whose premises are not all proven keeps the status ``bounded`` with the reason.
 
-**Bounded** (no local argument): P5 (where a schedule gathers depends on the whole run).
+**P5** (the follow-up's fixed gathering point), by an invariant vertex, premises L2, P2.
+Let ``A = min(h + c)`` and ``B = min(h - c)`` over the robots: the swarm lies in the cone
+``h + c >= A``, ``h - c >= B`` whose apex is ``((A - B)/2, (A + B)/2)`` (:func:`apex`). A move
+changes ``h + c`` by +2 (N, NE), 0 (SE, NW) or -2 (S, SW) and ``h - c`` by +2 (N, NW), 0
+(NE, SW) or -2 (SE, S): with L2 proven no move goes up, so no robot's ``h + c`` or
+``h - c`` ever grows, and a robot that attains a minimum keeps it. A minimum falls only if
+a robot on that side of the cone moves S or SW (S or SE); such a robot has those two
+cells empty (they lie beyond the side), and P2's half-planes ``h + c >= h_min + c_min``
+and ``h - c >= h_min - c_max`` are proven exactly when no view with them empty moves into
+them, in any frame, a check that does not read the bound (so it holds for ``A`` and ``B``
+as well). So ``A`` and ``B`` are the same after every round, whichever robots are activated
+(SSYNC, FSYNC, several on a vertex or not), and a configuration gathered on ``g`` has
+``g = apex``: every schedule that gathers gathers on the apex of its initial configuration,
+one vertex. (Mined first from the bounded data: the FSYNC gathering vertex of Algorithm 1
+is the apex for every connected start of n <= 10, while the lowest robot, the polygon's
+lower vertex and the lowest robot of ``e_l`` or ``e_r`` are not; docs/claims.md.)
 """
 
 from __future__ import annotations
@@ -196,8 +211,9 @@ from ..world.configuration import Group, vertices
 from ..world.grid import DIRECTIONS, MOVE_NAMES, NE, NW, OFFSETS, SE, STAY, SW, N, S, bounding_polygon, is_connected
 from ..world.rules import RuleTable
 
-__all__ = ["Patch", "Verdict", "ARGUMENTS", "BOUNDED", "HALF_PLANES", "crossing_sets", "POTENTIALS", "EPOCH_CHAIN", "STATUSES",
+__all__ = ["Patch", "Verdict", "ARGUMENTS", "HALF_PLANES", "crossing_sets", "POTENTIALS", "EPOCH_CHAIN", "STATUSES",
            "Witness", "WITNESSES", "WITNESS_CUTOFF", "witness_types", "witness_cases", "lower_bound_witnesses",
+           "GATHERING_POINT_CHAIN", "apex", "gathering_point_verdict",
            "outcome", "plane_cases", "escapes", "prove", "polygon_verdict", "livelock_verdict", "epoch_verdict", "every_n", "every_n_epochs", "every_n_line", "facts_of"]
 
 STATUSES = ("proven", "violated", "inconclusive", "bounded")
@@ -449,9 +465,6 @@ ARGUMENTS = (
              "(4 robots) it is the lowest on the patch's extreme column"),
 )
 
-BOUNDED = {
-    "P5": "where a schedule gathers depends on the whole run",
-}
 _ORDER = ("P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P3-livelock", "P4", "P5",
           "L2", "L3", "L4", "L5", "L6")
 
@@ -769,6 +782,39 @@ def lower_bound_witnesses(ssync) -> tuple[tuple[str, ...], int]:
     return tuple(holding), checked
 
 
+# ------------------------------------------------------------------ P5: an invariant vertex
+
+#: The claims P5's argument uses: no move goes up, and the polygon's half-planes (of which it
+#: reads the two lower diagonal ones, whose check holds for any bound).
+GATHERING_POINT_CHAIN = ("L2", "P2")
+
+
+def apex(cells: Iterable[tuple[int, int]]) -> tuple[int, int]:
+    """The apex of the lower cone of ``cells``: the vertex where the lines ``h + c = A`` and
+    ``h - c = B`` meet, ``A = min(h + c)`` and ``B = min(h - c)`` over the cells (both even,
+    so the apex is a vertex). P5's argument shows that a schedule that gathers gathers on
+    the apex of its initial configuration.
+
+    >>> apex([(0, 0), (-1, 1), (-2, 2)]), apex([(0, 0), (2, 0), (1, 1)])
+    ((0, 0), (1, -1))
+    """
+    cells = list(cells)
+    a, b = min(h + c for c, h in cells), min(h - c for c, h in cells)
+    return (a - b) // 2, (a + b) // 2
+
+
+def gathering_point_verdict(verdicts: dict[str, Verdict]) -> Verdict:
+    """P5 for every n by the invariant of the module docstring (premises
+    :data:`GATHERING_POINT_CHAIN`): proven when they are, else bounded."""
+    text = ("every schedule that gathers gathers on the apex of the start's lower cone, where h + c = min(h + c) "
+            "meets h - c = min(h - c): no move goes up (L2), so no robot's h + c or h - c grows, and no robot "
+            "on a side of the cone moves across it (P2's lower diagonal half-planes), so both minima never change")
+    missing = [p for p in GATHERING_POINT_CHAIN if verdicts[p].status != "proven"]
+    if missing:
+        return Verdict("P5", "bounded", text, reason="premises not proven: " + ", ".join(missing))
+    return Verdict("P5", "proven", text, premises=GATHERING_POINT_CHAIN)
+
+
 def prove(table: RuleTable, *, scheduler: str = "ssync", agreement: str = "one-axis",
           multiplicity: bool = False) -> dict[str, Verdict]:
     """Every property's verdict for every n, in the order of docs/spec.md §7.
@@ -788,11 +834,10 @@ def prove(table: RuleTable, *, scheduler: str = "ssync", agreement: str = "one-a
     ssync = SsyncModel(table, agreement, symmetry=False)
     model = ssync if scheduler == "ssync" else FsyncModel(table, agreement, symmetry=False)
     verdicts = {a.id: _judge(a, ssync, model, multiplicity) for a in ARGUMENTS}
-    for pid, text in BOUNDED.items():
-        verdicts[pid] = Verdict(pid, "bounded", text)
     verdicts["P2"] = polygon_verdict(ssync, model)
     verdicts["P3-livelock"] = livelock_verdict(verdicts)
     verdicts["P4"] = epoch_verdict(verdicts, *lower_bound_witnesses(ssync))
+    verdicts["P5"] = gathering_point_verdict(verdicts)
     verdicts["P3"] = _theorem_2(verdicts)
     return {pid: verdicts[pid] for pid in _ORDER}
 
