@@ -53,6 +53,7 @@ nav:
   - Python API: api.md
   - Claims and findings: claims.md
   - "Every n: verify prove": proofs.md
+  - "The proof for every n": proof.md
   - Performance: performance.md
   - Benchmarks: benchmarks.md
   - The model: model.md

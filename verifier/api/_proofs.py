@@ -61,6 +61,20 @@ class ProofResult(Study):
         doc["provenance"] = d["provenance"]
         write_certificate(doc, path)
 
+    def markdown(self) -> str:
+        """The proof as a Markdown page that reads like the paper's (``verify prove --markdown``,
+        docs/proof.md): every argument's statement, premises, what it checked and its status."""
+        from ..reports.proofs import proof_markdown
+        from ..studies.locality import statements
+        return proof_markdown(self._doc, statements())
+
+    def write_markdown(self, path: str | Path) -> None:
+        """Write :meth:`markdown` to ``path``; a file there that the tool did not write is
+        refused (``InputError``) and left as it is."""
+        from ..reports.proofs import check_markdown_path
+        check_markdown_path(path)
+        Path(path).write_text(self.markdown(), encoding="utf-8")
+
     def text(self, report_dir: str = "reports") -> str:
         """What ``verify prove`` prints, naming the trace files under ``report_dir``."""
         doc = self._doc

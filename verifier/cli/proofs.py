@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from .. import prove
 from ..errors import ExitCode, InputError
+from ..reports.proofs import check_markdown_path
 from ..studies.certificate import check_certificate_path
 from ..studies.certificate_check import check_certificate
 from .common import (
@@ -27,13 +28,19 @@ def cmd_prove(args) -> int:
     check_report_folder(args, "prove")
     if args.certificate:
         check_certificate_path(args.certificate)
+    if args.markdown:
+        check_markdown_path(args.markdown)
     proof = prove(args.algorithm, scheduler=args.scheduler, agreement=args.agreement,
                   multiplicity=args.multiplicity)
     if args.certificate:
         proof.write_certificate(args.certificate)
+    if args.markdown:
+        proof.write_markdown(args.markdown)
     publish(proof, args, "prove.html")
     if args.certificate and not args.json:
         print(f"certificate: {args.certificate}")
+    if args.markdown and not args.json:
+        print(f"proof page: {args.markdown}")
     return ExitCode.VIOLATED if "violated" in proof.statuses.values() else ExitCode.HOLDS
 
 
@@ -51,6 +58,9 @@ def prove_parser() -> Parser:
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")
     p.add_argument("--certificate", metavar="FILE",
                    help="also write what was checked (the table, every argument's patches and outcomes) to FILE")
+    p.add_argument("--markdown", metavar="FILE",
+                   help="also write the proof as a Markdown page (each argument's statement, premises, what it "
+                        "checked and its status; docs/proof.md) to FILE")
     p.add_argument("--check", metavar="FILE",
                    help="only re-validate the certificate FILE with the independent checker: one line, exit 0 "
                         "if valid, 2 if not (the other options are not read)")

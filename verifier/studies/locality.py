@@ -213,7 +213,7 @@ from ..world.rules import RuleTable
 
 __all__ = ["Patch", "Verdict", "ARGUMENTS", "HALF_PLANES", "crossing_sets", "POTENTIALS", "EPOCH_CHAIN", "STATUSES",
            "Witness", "WITNESSES", "WITNESS_CUTOFF", "witness_types", "witness_cases", "lower_bound_witnesses",
-           "GATHERING_POINT_CHAIN", "apex", "gathering_point_verdict",
+           "GATHERING_POINT_CHAIN", "apex", "gathering_point_verdict", "statements",
            "outcome", "plane_cases", "escapes", "prove", "polygon_verdict", "livelock_verdict", "epoch_verdict", "every_n", "every_n_epochs", "every_n_line", "facts_of"]
 
 STATUSES = ("proven", "violated", "inconclusive", "bounded")
@@ -780,6 +780,32 @@ def lower_bound_witnesses(ssync) -> tuple[tuple[str, ...], int]:
         if all(holds for *_, holds in cases):
             holding.append(witness.id)
     return tuple(holding), checked
+
+
+# ------------------------------------------------------------------ the statements, for the generated page
+
+#: The headings of this module docstring's arguments and the claim each one argues.
+_HEADINGS = {"P1e": "P1e", "P1": "P1", "L2": "L2", "P3, deadlocks": "P3-deadlock",
+             "P3, gathered stays gathered": "P3-gathered", "L3": "L3", "L4": "L4", "L5": "L5", "L6": "L6",
+             "P2": "P2", "P3, livelock": "P3-livelock", "P4": "P4", "P4's lower bound": "P4", "P5": "P5"}
+
+
+def statements() -> dict[str, list[str]]:
+    """Claim id -> the paragraphs of this module's docstring that state its argument, each
+    joined into one line, in the docstring's order (P4 has two: its upper and its lower
+    bound). ``verify prove --markdown`` prints them, so the proof page says what the code
+    argues. A heading not in :data:`_HEADINGS` is an ``InternalError``: every argument must
+    reach the page."""
+    found: dict[str, list[str]] = {}
+    for paragraph in __doc__.split("\n\n"):
+        text = " ".join(line.strip() for line in paragraph.strip().splitlines())
+        if not text.startswith("**"):
+            continue
+        heading = text[2:text.index("**", 2)]
+        if heading not in _HEADINGS:
+            raise InternalError(f"the argument {heading!r} of verifier.studies.locality names no claim")
+        found.setdefault(_HEADINGS[heading], []).append(text)
+    return found
 
 
 # ------------------------------------------------------------------ P5: an invariant vertex
