@@ -593,3 +593,13 @@ def test_verify_prove_markdown_writes_its_page_and_never_overwrites_another_file
     err = capsys.readouterr().err
     assert err == f"error: {mine} exists and is not a proof page verify wrote: choose another file\n"
     assert mine.read_text() == "# my notes\n" and not (tmp_path / "s").exists()
+
+
+def test_the_summary_line_says_which_epoch_bounds_hold_for_every_n():
+    from verifier.studies.locality import every_n_line
+    statuses = {"P4": "proven", "P5": "bounded"}
+    assert every_n_line(statuses) == "Every n (verify prove): proven P4; bounded P5."
+    assert every_n_line(statuses, ("n-1", "2(n-1)")).endswith(
+        " Worst-case epochs for every n: >= n-1, <= 2(n-1); the exact value bounded.")
+    assert every_n_line(statuses, (None, "2(n-1)")).endswith(" for every n: <= 2(n-1); the exact value bounded.")
+    assert every_n_line(statuses, ("n-1", "n-1")).endswith(" Worst-case epochs for every n: exactly n-1.")

@@ -946,7 +946,9 @@ def every_n_line(statuses: dict[str, str], epochs: tuple = (None, None)) -> str:
              for status in STATUSES if status in statuses.values()]
     line = "Every n (verify prove): " + "; ".join(parts) + "."
     lower, upper = epochs
-    bounds = [f">= {lower}" for _ in [lower] if lower] + [f"<= {upper}" for _ in [upper] if upper]
-    if bounds and lower != upper:
+    bounds = ([f">= {lower}"] if lower else []) + ([f"<= {upper}"] if upper else [])
+    if lower and lower == upper:
+        line += f" Worst-case epochs for every n: exactly {lower}."
+    elif bounds:
         line += f" Worst-case epochs for every n: {', '.join(bounds)}; the exact value bounded."
     return line
