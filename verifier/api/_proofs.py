@@ -61,6 +61,20 @@ class ProofResult(Study):
         doc["provenance"] = d["provenance"]
         write_certificate(doc, path)
 
+    def markdown(self) -> str:
+        """The proof as a Markdown page that reads like the paper's (``verify prove --markdown``,
+        docs/proof.md): every argument's statement, premises, what it checked and its status."""
+        from ..reports.proofs import proof_markdown
+        from ..studies.locality import statements
+        return proof_markdown(self._doc, statements())
+
+    def write_markdown(self, path: str | Path) -> None:
+        """Write :meth:`markdown` to ``path``; a file there that the tool did not write is
+        refused (``InputError``) and left as it is."""
+        from ..reports.proofs import check_markdown_path
+        check_markdown_path(path)
+        Path(path).write_text(self.markdown(), encoding="utf-8")
+
     def text(self, report_dir: str = "reports") -> str:
         """What ``verify prove`` prints, naming the trace files under ``report_dir``."""
         doc = self._doc
@@ -74,6 +88,9 @@ class ProofResult(Study):
                          f"{p['argument']}")
             if p["trace"]:
                 lines.append(f"{'':<12} counterexample from a patch of n = {p['n']}: {report_dir}/{p['trace']}")
+            if p.get("lower_bound"):
+                lines.append(f"{'':<12} worst-case epochs >= {p['lower_bound']} for every n (witnesses: "
+                             f"{', '.join(p['witnesses'])})" + (f", <= {p['bound']}" if p["bound"] else ""))
             if p["parts"]:
                 lines.append(f"{'':<12} half-planes: " + "; ".join(f"{k} {s}" for k, s in p["parts"].items()))
             if p["reason"]:
@@ -114,10 +131,12 @@ def _proof_document(table: RuleTable, verdicts: dict, scheduler: str, agreement:
                            "trace": f"prove/{pid}-n{v.trace['n']}.json" if v.trace else None,
                            "n": v.trace["n"] if v.trace else None, "argument": v.argument, "reason": v.reason,
                            "premises": list(v.premises) if v.status == "proven" else [],
-                           "parts": v.parts, "bound": v.bound}
+                           "parts": v.parts, "bound": v.bound, "lower_bound": v.lower,
+                           "witnesses": list(v.witnesses)}
     return {"algorithm": table.name, "scheduler": scheduler, "agreement": agreement,
             "multiplicity": multiplicity, "properties": properties,
-            "summary_line": every_n_line({pid: v.status for pid, v in verdicts.items()})}
+            "summary_line": every_n_line({pid: v.status for pid, v in verdicts.items()},
+                                         (verdicts["P4"].lower, verdicts["P4"].bound))}
 
 
 def prove(table="paper", *, scheduler: str = "ssync", agreement: str = "one-axis",
@@ -145,7 +164,7 @@ def prove(table="paper", *, scheduler: str = "ssync", agreement: str = "one-axis
     >>> import verifier
     >>> proof = verifier.prove("paper")
     >>> proof.statuses["L2"], proof.statuses["P3"], proof.statuses["P5"]
-    ('proven', 'proven', 'bounded')
+    ('proven', 'proven', 'proven')
     >>> verifier.prove("paper", agreement="direction-only").traces["P1e"].n
     4
     """

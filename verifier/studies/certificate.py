@@ -17,8 +17,12 @@ read:
   outcome is not ``holds``;
 - **P2** lists each (half-plane, slack set, view, frame) case of its condition with its
   outcome, and the patch of each case that moves across;
-- the **chains** (P3-livelock's potential, P4, P3 from its halves) name their premises;
-  P5 is ``bounded``.
+- the **chains** (P3-livelock's potential, P4, P3 from its halves, P5's cone) name their
+  premises;
+- **P4's lower bound** lists every parametric witness (a line of robots in one direction)
+  with the patch of each of its robot types (anchor, middle, far end: every robot
+  activated, in the first frame), the moves the witness allows and whether the type makes one,
+  and the bound (``n-1``) when some witness holds.
 """
 
 from __future__ import annotations
@@ -34,13 +38,25 @@ from ..traces.provenance import table_digest
 from ..world.configuration import FRAME_NAMES
 from ..world.grid import MOVE_NAMES, view_key
 from ..world.rules import RuleTable, table_document
-from .locality import ARGUMENTS, HALF_PLANES, POTENTIALS, Patch, Verdict, escapes, outcome, plane_cases
+from .locality import (
+    ARGUMENTS,
+    HALF_PLANES,
+    POTENTIALS,
+    WITNESSES,
+    Patch,
+    Verdict,
+    escapes,
+    outcome,
+    plane_cases,
+    witness_cases,
+)
 
 __all__ = ["FORMAT", "EXPLICIT_LIMIT", "canonical_listing", "certificate", "write_certificate",
            "check_certificate_path"]
 
-#: The certificate format's version (the document's ``certificate`` field).
-FORMAT = 1
+#: The certificate format's version (the document's ``certificate`` field): 2 adds P4's
+#: witnesses and P5's cone.
+FORMAT = 2
 #: The most patches an argument lists one by one; above it, their count and a digest.
 EXPLICIT_LIMIT = 5000
 #: The arguments whose two robots of interest are groups 0 and 1 (an edge); elsewhere the
@@ -91,6 +107,19 @@ def _polygon_record(verdict: Verdict, ssync, model) -> dict:
             "count": len(cases), "parts": verdict.parts, "cases": cases}
 
 
+def _witness_record(verdict: Verdict, ssync) -> dict:
+    """P4's lower bound: every witness of :data:`~verifier.studies.locality.WITNESSES`, each
+    robot type's patch (every robot activated: one FSYNC round), the moves it allows and
+    whether the robot makes one."""
+    witnesses = []
+    for witness in WITNESSES:
+        types = [{"type": name, "robots": _rows("P4", patch), "allowed": [MOVE_NAMES[m] for m in allowed],
+                  "outcome": "holds" if holds else "fails"}
+                 for name, patch, allowed, holds in witness_cases(ssync, witness)]
+        witnesses.append({"id": witness.id, "direction": MOVE_NAMES[witness.direction], "types": types})
+    return {"lower_bound": verdict.lower, "witnesses": witnesses}
+
+
 def _chain_record(pid: str, verdict: Verdict) -> dict:
     record = {"status": verdict.status, "premises": list(verdict.premises)}
     if pid == "P3-livelock":
@@ -100,7 +129,9 @@ def _chain_record(pid: str, verdict: Verdict) -> dict:
         return record | {"method": "chain", "bound": verdict.bound}
     if pid == "P3":
         return record | {"method": "halves"}
-    return record | {"method": "none"}
+    if pid == "P5":
+        return record | {"method": "cone"}
+    raise ValueError(f"no certificate record for {pid}")
 
 
 def certificate(table: RuleTable, verdicts: dict[str, Verdict], *, scheduler: str, agreement: str,
@@ -119,6 +150,7 @@ def certificate(table: RuleTable, verdicts: dict[str, Verdict], *, scheduler: st
             claims[pid] = _polygon_record(verdict, ssync, model)
         else:
             claims[pid] = _chain_record(pid, verdict)
+    claims["P4"] |= _witness_record(verdicts["P4"], ssync)
     return {"certificate": FORMAT, "algorithm": table.name, "table": table_document(table),
             "table_sha256": table_digest(table), "scheduler": scheduler, "agreement": agreement,
             "multiplicity": multiplicity, "frames": [FRAME_NAMES[f] for f in ssync.frames], "claims": claims}

@@ -153,13 +153,44 @@ A schedule that gathers in epoch ``T`` is not gathered after epoch ``T - 1``:
 ``k`` vertices has ``(h_max - h_min) + w <= 2(k - 1)`` (a spanning tree's ``k - 1``
 edges each change ``|c| + |h|`` by 2, and both ranges are read along its paths),
 so ``T <= 2(n - 1)``: within Theorem 4's ``5/2 (n + 1)`` and the follow-up's ``2n``
-for every n. The exact ``n - 1`` that ``verify`` measures is not proven.
+for every n. The exact ``n - 1`` that ``verify`` measures is not proven as an upper bound.
+
+**P4's lower bound** (worst-case epochs ``>= n - 1`` for every n), by a parametric
+witness (:data:`WITNESSES`), cutoff 3. The line ``L_m(d)`` of ``m`` vertices ``i·d``
+(``0 <= i < m``, one direction ``d``) has three robot types: its anchor ``(0, 0)`` sees
+only ``d``, a middle robot sees ``d`` and ``-d`` (the middle is translation-invariant:
+every middle robot has the same view), its far end sees only ``-d``. If, in the
+agreement's first frame, the anchor stays, a middle robot stays or moves ``-d`` and the
+far end moves ``-d`` (three patches: each type with its neighbours), one FSYNC round takes
+``L_m(d)`` to ``L_{m-1}(d)`` for every ``m >= 2`` (the robots of a vertex, of one frame
+and one view, move together), and only these moves do (``m = 2`` fixes the ends,
+``m = 3`` the middle), so the run from ``L_n(d)`` is first gathered after round
+``n - 1``: an argument on the shape, not on n. Activating every robot each round is an
+SSYNC schedule whose every round is an epoch, and under FSYNC it is the only run, so the
+worst case is at least ``n - 1`` under both. For Algorithm 1 the vertical line (the top
+moves S) and both diagonals (the top end moves SE or SW) are witnesses. The lower bound
+needs no premise; a table whose witness' robots move otherwise withdraws that witness.
 
 Each proven claim lists its *premises* (the claims its argument uses): P1 <= P1e,
-P3 <= its three halves, P3-livelock <= the potential's, P4 <= P1, L2, P2. A claim
+P3 <= its three halves, P3-livelock <= the potential's, P4 <= P1, L2, P2, P5 <= L2, P2. A claim
 whose premises are not all proven keeps the status ``bounded`` with the reason.
 
-**Bounded** (no local argument): P5 (where a schedule gathers depends on the whole run).
+**P5** (the follow-up's fixed gathering point), by an invariant vertex, premises L2, P2.
+Let ``A = min(h + c)`` and ``B = min(h - c)`` over the robots: the swarm lies in the cone
+``h + c >= A``, ``h - c >= B`` whose apex is ``((A - B)/2, (A + B)/2)`` (:func:`apex`). A move
+changes ``h + c`` by +2 (N, NE), 0 (SE, NW) or -2 (S, SW) and ``h - c`` by +2 (N, NW), 0
+(NE, SW) or -2 (SE, S): with L2 proven no move goes up, so no robot's ``h + c`` or
+``h - c`` ever grows, and a robot that attains a minimum keeps it. A minimum falls only if
+a robot on that side of the cone moves S or SW (S or SE); such a robot has those two
+cells empty (they lie beyond the side), and P2's half-planes ``h + c >= h_min + c_min``
+and ``h - c >= h_min - c_max`` are proven exactly when no view with them empty moves into
+them, in any frame, a check that does not read the bound (so it holds for ``A`` and ``B``
+as well). So ``A`` and ``B`` are the same after every round, whichever robots are activated
+(SSYNC, FSYNC, several on a vertex or not), and a configuration gathered on ``g`` has
+``g = apex``: every schedule that gathers gathers on the apex of its initial configuration,
+one vertex. (Mined first from the bounded data: the FSYNC gathering vertex of Algorithm 1
+is the apex for every connected start of n <= 10, while the lowest robot, the polygon's
+lower vertex and the lowest robot of ``e_l`` or ``e_r`` are not; docs/claims.md.)
 """
 
 from __future__ import annotations
@@ -177,11 +208,13 @@ from ..properties.catalog import PROPERTIES
 from ..traces.document import build_trace, pick_robots, swarm_of_state
 from ..traces.replay import ReplayError, replay
 from ..world.configuration import Group, vertices
-from ..world.grid import DIRECTIONS, NE, NW, OFFSETS, SE, STAY, SW, N, S, bounding_polygon, is_connected
+from ..world.grid import DIRECTIONS, MOVE_NAMES, NE, NW, OFFSETS, SE, STAY, SW, N, S, bounding_polygon, is_connected
 from ..world.rules import RuleTable
 
-__all__ = ["Patch", "Verdict", "ARGUMENTS", "BOUNDED", "HALF_PLANES", "crossing_sets", "POTENTIALS", "EPOCH_CHAIN", "STATUSES",
-           "outcome", "plane_cases", "escapes", "prove", "polygon_verdict", "livelock_verdict", "epoch_verdict", "every_n", "every_n_line"]
+__all__ = ["Patch", "Verdict", "ARGUMENTS", "HALF_PLANES", "crossing_sets", "POTENTIALS", "EPOCH_CHAIN", "STATUSES",
+           "Witness", "WITNESSES", "WITNESS_CUTOFF", "witness_types", "witness_cases", "lower_bound_witnesses",
+           "GATHERING_POINT_CHAIN", "apex", "gathering_point_verdict", "statements",
+           "outcome", "plane_cases", "escapes", "prove", "polygon_verdict", "livelock_verdict", "epoch_verdict", "every_n", "every_n_epochs", "every_n_line", "facts_of"]
 
 STATUSES = ("proven", "violated", "inconclusive", "bounded")
 
@@ -224,6 +257,10 @@ class Verdict:
     parts: dict[str, str] | None = None
     #: P4: the bound on the worst-case epochs it proves, as a function of n.
     bound: str | None = None
+    #: P4: the lower bound on the worst-case epochs its witnesses prove (``"n-1"``), else ``None``.
+    lower: str | None = None
+    #: P4: the ids of the parametric witnesses that hold (:data:`WITNESSES`).
+    witnesses: tuple[str, ...] = ()
 
 
 # ------------------------------------------------------------------ patches
@@ -428,9 +465,6 @@ ARGUMENTS = (
              "(4 robots) it is the lowest on the patch's extreme column"),
 )
 
-BOUNDED = {
-    "P5": "where a schedule gathers depends on the whole run",
-}
 _ORDER = ("P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P3-livelock", "P4", "P5",
           "L2", "L3", "L4", "L5", "L6")
 
@@ -648,21 +682,163 @@ def _within(bound: tuple[int, int], limit: tuple[Fraction, Fraction]) -> bool:
     return a <= a2 and a + b <= a2 + b2
 
 
-def epoch_verdict(verdicts: dict[str, Verdict]) -> Verdict:
+def epoch_verdict(verdicts: dict[str, Verdict], witnesses: tuple[str, ...] = (), witness_patches: int = 0) -> Verdict:
     """P4's bound for every n by the chain of the module docstring (premises
     :data:`EPOCH_CHAIN`): proven when they are and the bound is within Theorem 4's
-    ``5/2 (n + 1)``, else bounded."""
+    ``5/2 (n + 1)``, else bounded.
+
+    ``witnesses`` are the ids of the :data:`WITNESSES` that hold (:func:`witness_cases`),
+    ``witness_patches`` how many robot types they read: when one holds, the verdict also
+    carries the lower bound ``n - 1`` for every n, which needs no premise (it is one
+    run), whatever the status of the upper bound.
+    """
     missing = [p for p in EPOCH_CHAIN if verdicts[p].status != "proven"]
     text = ("H_t drops a layer per epoch before gathering (P1, L2), a non-gathered swarm stays above the "
             "polygon's lowest vertex (P2), and a connected start has height range + width <= 2(n-1): "
             "worst-case epochs <= 2(n-1)")
+    if witnesses:
+        text = (f"worst-case epochs >= n-1 for every n (witness {witnesses[0]}: the line of n robots whose "
+                f"far end steps back onto its neighbour each round, {witness_patches} robot types checked; "
+                f"an FSYNC run, so an SSYNC schedule of one epoch a round); {text}")
+    found = dict(cutoff=WITNESS_CUTOFF if witness_patches else None, patches=witness_patches,
+                 lower="n-1" if witnesses else None, witnesses=tuple(witnesses))
     if missing:
-        return Verdict("P4", "bounded", text, reason="premises not proven: " + ", ".join(missing))
+        return Verdict("P4", "bounded", text, reason="premises not proven: " + ", ".join(missing), **found)
     within = [name for name, limit in (("the follow-up's 2n", (2, 0)), ("Theorem 4's 5/2 (n+1)", (Fraction(5, 2),) * 2))
               if _within(EPOCH_BOUND, limit)]
     if "Theorem 4's 5/2 (n+1)" not in within:
-        return Verdict("P4", "bounded", text, reason="the chain's bound exceeds 5/2 (n+1)")
-    return Verdict("P4", "proven", f"{text}, within {' and '.join(within)}", premises=EPOCH_CHAIN, bound="2(n-1)")
+        return Verdict("P4", "bounded", text, reason="the chain's bound exceeds 5/2 (n+1)", **found)
+    return Verdict("P4", "proven", f"{text}, within {' and '.join(within)}", premises=EPOCH_CHAIN, bound="2(n-1)",
+                   **found)
+
+
+# ------------------------------------------------------------------ P4: a parametric witness of n - 1
+
+class Witness(NamedTuple):
+    """A parametric witness of the lower bound: the line ``L_m(d) = {i·d : 0 <= i < m}``
+    of ``m`` vertices from its *anchor* ``(0, 0)`` in direction ``d`` (``direction``), every
+    robot in the agreement's first frame."""
+
+    id: str
+    direction: int
+
+
+WITNESSES = tuple(Witness(f"line-{MOVE_NAMES[d]}", d) for d in DIRECTIONS)
+#: The most robots a witness' patch holds: a middle robot and its two neighbours.
+WITNESS_CUTOFF = 3
+
+
+def _back(d: int) -> int:
+    """The direction opposite ``d`` (the directions run clockwise, six of them)."""
+    return (d + 3) % 6
+
+
+def witness_types(witness: Witness) -> tuple[tuple[str, tuple[int, ...], tuple[int, ...]], ...]:
+    """The robot types of ``L_m(d)`` for ``m >= 2``: ``(type, occupied directions of its
+    view, the moves the witness allows)``. The anchor stays, a middle robot stays or steps
+    back, the far end steps back onto its neighbour (``m = 2`` has no middle robot). These
+    are exactly the moves that take ``L_m(d)`` to ``L_{m-1}(d)`` for every ``m >= 2``
+    (``m = 2`` fixes the ends, ``m = 3`` the middle)."""
+    d, back = witness.direction, _back(witness.direction)
+    return (("anchor", (d,), (STAY,)), ("middle", (d, back), (STAY, back)), ("far end", (back,), (back,)))
+
+
+def witness_cases(ssync, witness: Witness) -> list[tuple[str, Patch, tuple[int, ...], bool]]:
+    """Each robot type of the witness as ``(type, patch, allowed moves, holds)``: the patch is
+    the robot (group 0) and its neighbours, all in the first frame and all activated (an
+    FSYNC round), and ``holds`` says the robot's move in it is an allowed one."""
+    f = ssync.frames[0]
+    cases = []
+    for name, occupied, allowed in witness_types(witness):
+        groups = ((0, 0, f, 1),) + tuple((*OFFSETS[d][:2], f, 1) for d in occupied)
+        patch = Patch(groups, tuple((i, 1) for i in range(len(groups))))
+        cases.append((name, patch, allowed, ssync.moves(list(groups))[0] in allowed))
+    return cases
+
+
+def lower_bound_witnesses(ssync) -> tuple[tuple[str, ...], int]:
+    """The ids of the :data:`WITNESSES` whose every robot type holds, and how many types
+    were checked.
+
+    The argument (for every n, by induction on ``m``, not on n): every robot of ``L_m(d)``
+    sees one of its three types' views, a view reads only the six neighbours, and the
+    middle ones are translates of each other. If the anchor stays, the middle robots stay
+    (or all step back) and the far end's robots step back (the robots of a vertex share its
+    view and, here, the first frame, so they move together), one FSYNC round takes
+    ``L_m(d)`` to ``L_{m-1}(d)`` for every ``m >= 2``, so the
+    run from ``L_n(d)``, an initial configuration of n robots on distinct vertices, is
+    first gathered after round ``n - 1``. Activating everybody in every round is an SSYNC
+    schedule in which each round is an epoch (docs/spec.md §6), and under FSYNC it is the
+    only run: the worst-case epochs of n robots are at least ``n - 1`` for every n, under
+    both schedulers, in the setting's first frame (the adversary chooses the frames with
+    explicit frames; an invariant table ignores them).
+    """
+    holding, checked = [], 0
+    for witness in WITNESSES:
+        cases = witness_cases(ssync, witness)
+        checked += len(cases)
+        if all(holds for *_, holds in cases):
+            holding.append(witness.id)
+    return tuple(holding), checked
+
+
+# ------------------------------------------------------------------ the statements, for the generated page
+
+#: The headings of this module docstring's arguments and the claim each one argues.
+_HEADINGS = {"P1e": "P1e", "P1": "P1", "L2": "L2", "P3, deadlocks": "P3-deadlock",
+             "P3, gathered stays gathered": "P3-gathered", "L3": "L3", "L4": "L4", "L5": "L5", "L6": "L6",
+             "P2": "P2", "P3, livelock": "P3-livelock", "P4": "P4", "P4's lower bound": "P4", "P5": "P5"}
+
+
+def statements() -> dict[str, list[str]]:
+    """Claim id -> the paragraphs of this module's docstring that state its argument, each
+    joined into one line, in the docstring's order (P4 has two: its upper and its lower
+    bound). ``verify prove --markdown`` prints them, so the proof page says what the code
+    argues. A heading not in :data:`_HEADINGS` is an ``InternalError``: every argument must
+    reach the page."""
+    found: dict[str, list[str]] = {}
+    for paragraph in __doc__.split("\n\n"):
+        text = " ".join(line.strip() for line in paragraph.strip().splitlines())
+        if not text.startswith("**"):
+            continue
+        heading = text[2:text.index("**", 2)]
+        if heading not in _HEADINGS:
+            raise InternalError(f"the argument {heading!r} of verifier.studies.locality names no claim")
+        found.setdefault(_HEADINGS[heading], []).append(text)
+    return found
+
+
+# ------------------------------------------------------------------ P5: an invariant vertex
+
+#: The claims P5's argument uses: no move goes up, and the polygon's half-planes (of which it
+#: reads the two lower diagonal ones, whose check holds for any bound).
+GATHERING_POINT_CHAIN = ("L2", "P2")
+
+
+def apex(cells: Iterable[tuple[int, int]]) -> tuple[int, int]:
+    """The apex of the lower cone of ``cells``: the vertex where the lines ``h + c = A`` and
+    ``h - c = B`` meet, ``A = min(h + c)`` and ``B = min(h - c)`` over the cells (both even,
+    so the apex is a vertex). P5's argument shows that a schedule that gathers gathers on
+    the apex of its initial configuration.
+
+    >>> apex([(0, 0), (-1, 1), (-2, 2)]), apex([(0, 0), (2, 0), (1, 1)])
+    ((0, 0), (1, -1))
+    """
+    cells = list(cells)
+    a, b = min(h + c for c, h in cells), min(h - c for c, h in cells)
+    return (a - b) // 2, (a + b) // 2
+
+
+def gathering_point_verdict(verdicts: dict[str, Verdict]) -> Verdict:
+    """P5 for every n by the invariant of the module docstring (premises
+    :data:`GATHERING_POINT_CHAIN`): proven when they are, else bounded."""
+    text = ("every schedule that gathers gathers on the apex of the start's lower cone, where h + c = min(h + c) "
+            "meets h - c = min(h - c): no move goes up (L2), so no robot's h + c or h - c grows, and no robot "
+            "on a side of the cone moves across it (P2's lower diagonal half-planes), so both minima never change")
+    missing = [p for p in GATHERING_POINT_CHAIN if verdicts[p].status != "proven"]
+    if missing:
+        return Verdict("P5", "bounded", text, reason="premises not proven: " + ", ".join(missing))
+    return Verdict("P5", "proven", text, premises=GATHERING_POINT_CHAIN)
 
 
 def prove(table: RuleTable, *, scheduler: str = "ssync", agreement: str = "one-axis",
@@ -684,11 +860,10 @@ def prove(table: RuleTable, *, scheduler: str = "ssync", agreement: str = "one-a
     ssync = SsyncModel(table, agreement, symmetry=False)
     model = ssync if scheduler == "ssync" else FsyncModel(table, agreement, symmetry=False)
     verdicts = {a.id: _judge(a, ssync, model, multiplicity) for a in ARGUMENTS}
-    for pid, text in BOUNDED.items():
-        verdicts[pid] = Verdict(pid, "bounded", text)
     verdicts["P2"] = polygon_verdict(ssync, model)
     verdicts["P3-livelock"] = livelock_verdict(verdicts)
-    verdicts["P4"] = epoch_verdict(verdicts)
+    verdicts["P4"] = epoch_verdict(verdicts, *lower_bound_witnesses(ssync))
+    verdicts["P5"] = gathering_point_verdict(verdicts)
     verdicts["P3"] = _theorem_2(verdicts)
     return {pid: verdicts[pid] for pid in _ORDER}
 
@@ -714,29 +889,37 @@ def _theorem_2(verdicts: dict[str, Verdict]) -> Verdict:
 
 
 @lru_cache(maxsize=64)
-def statuses_of(moves: tuple, scheduler: str, agreement: str, multiplicity: bool) -> tuple:
-    """The statuses :func:`prove` gives, kept in :mod:`verifier.cache` under the table's
-    digest, the setting and the digest of the package's source (so an entry is never read
-    by other code than the one that computed it): computed, they add 0.2 s to every check,
-    however small."""
+def facts_of(moves: tuple, scheduler: str, agreement: str, multiplicity: bool) -> tuple[tuple, tuple]:
+    """The statuses :func:`prove` gives and P4's ``(lower, upper)`` bounds on the worst-case
+    epochs (``"n-1"``, ``"2(n-1)"`` or ``None``), kept in :mod:`verifier.cache` under the
+    table's digest, the setting and the digest of the package's source (so an entry is
+    never read by other code than the one that computed it): computed, they add 0.2 s to
+    every check, however small."""
     from ..cache import key, load, source_digest, store
     from ..traces.provenance import table_digest
     table = RuleTable("table", moves)
     digest = key("every-n", {"table_sha256": table_digest(table), "scheduler": scheduler,
                              "agreement": agreement, "multiplicity": multiplicity, "code": source_digest()})
     cached = load("every-n", digest)
-    if _is_statuses(cached):
-        return tuple(map(tuple, cached))
+    if _is_facts(cached):
+        return tuple(map(tuple, cached["statuses"])), tuple(cached["epochs"])
     found = prove(table, scheduler=scheduler, agreement=agreement, multiplicity=multiplicity)
     statuses = tuple((pid, v.status) for pid, v in found.items())
-    store("every-n", digest, [list(pair) for pair in statuses])
-    return statuses
+    epochs = (found["P4"].lower, found["P4"].bound)
+    store("every-n", digest, {"statuses": [list(pair) for pair in statuses], "epochs": list(epochs)})
+    return statuses, epochs
 
 
-def _is_statuses(value) -> bool:
-    """Whether a cache entry's value is a list of statuses, one per property in :func:`prove`'s order."""
-    return (isinstance(value, list) and [p[0] if isinstance(p, list) and len(p) == 2 else None for p in value]
-            == list(_ORDER) and all(p[1] in STATUSES for p in value))
+def _is_facts(value) -> bool:
+    """Whether a cache entry's value is :func:`facts_of`'s: a status per property in
+    :func:`prove`'s order, and two bounds."""
+    if not (isinstance(value, dict) and isinstance(value.get("statuses"), list)
+            and isinstance(value.get("epochs"), list) and len(value["epochs"]) == 2):
+        return False
+    statuses = value["statuses"]
+    return ([p[0] if isinstance(p, list) and len(p) == 2 else None for p in statuses] == list(_ORDER)
+            and all(p[1] in STATUSES for p in statuses)
+            and all(b is None or isinstance(b, str) for b in value["epochs"]))
 
 
 def every_n(table: RuleTable, scheduler: str, agreement: str, multiplicity: bool) -> dict[str, str]:
@@ -744,11 +927,28 @@ def every_n(table: RuleTable, scheduler: str, agreement: str, multiplicity: bool
     report shows in its "every n" column. Under ASYNC every property is ``bounded``."""
     if scheduler not in ("ssync", "fsync"):
         return {pid: "bounded" for pid in _ORDER}
-    return dict(statuses_of(tuple(table.moves), scheduler, agreement, multiplicity))
+    return dict(facts_of(tuple(table.moves), scheduler, agreement, multiplicity)[0])
 
 
-def every_n_line(statuses: dict[str, str]) -> str:
-    """One sentence: which properties hold for every n, and which only as far as searched."""
+def every_n_epochs(table: RuleTable, scheduler: str, agreement: str, multiplicity: bool) -> tuple:
+    """P4's ``(lower, upper)`` bounds on the worst-case epochs for every n (cached), each
+    ``None`` when not proven; ``(None, None)`` under ASYNC."""
+    if scheduler not in ("ssync", "fsync"):
+        return None, None
+    return facts_of(tuple(table.moves), scheduler, agreement, multiplicity)[1]
+
+
+def every_n_line(statuses: dict[str, str], epochs: tuple = (None, None)) -> str:
+    """One sentence: which properties hold for every n, and which only as far as searched;
+    then P4's bounds on the worst-case epochs for every n (``epochs``: lower, upper), and
+    that the exact worst case is bounded unless they meet."""
     parts = [f"{status} {', '.join(pid for pid, s in statuses.items() if s == status)}"
              for status in STATUSES if status in statuses.values()]
-    return "Every n (verify prove): " + "; ".join(parts) + "."
+    line = "Every n (verify prove): " + "; ".join(parts) + "."
+    lower, upper = epochs
+    bounds = ([f">= {lower}"] if lower else []) + ([f"<= {upper}"] if upper else [])
+    if lower and lower == upper:
+        line += f" Worst-case epochs for every n: exactly {lower}."
+    elif bounds:
+        line += f" Worst-case epochs for every n: {', '.join(bounds)}; the exact value bounded."
+    return line
