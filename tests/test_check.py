@@ -276,3 +276,14 @@ def test_the_auto_engine_is_python_for_small_runs_with_the_compiled_engines_repo
     assert names == sorted(p.name for p in (tmp_path / "compiled" / "traces").iterdir())
     for name in names:
         assert _trace_bytes(tmp_path / "auto" / "traces" / name) == _trace_bytes(tmp_path / "compiled" / "traces" / name)
+
+
+@pytest.mark.parametrize("engine", ["compiled", "python"])
+def test_asking_for_p4_checks_p1_as_well(engine):
+    # This mutant disconnects the swarm at n = 4 and still gathers: its worst-case witness
+    # would pass through a disconnected configuration, which is no run the claims speak of.
+    table = PAPER.with_move("110001", "S", mirror=False)
+    result = run(table, max_robots=5, properties=("P4",), engine=engine)
+    assert result.checked == ("P1", "P4")
+    assert result.violations["P1"].n == 4 and "P1 fails at n = 4" in result.epochs_unavailable
+    replay(result.violations["P1"].trace)

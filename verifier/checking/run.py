@@ -110,6 +110,10 @@ def run(table: RuleTable, *, max_robots: int, scheduler: str = "ssync", agreemen
         raise ValueError(f"look {look!r} needs the async scheduler")
     if scheduler == "async":
         engine = "python"
+    if "P4" in properties and "P1" not in properties:
+        # P4 counts the epochs of runs that stay connected (a witness that disconnects is no
+        # run of the model's claims and does not replay): asking for P4 asks for P1 too.
+        properties = tuple(p for p in PROPERTY_IDS if p in {*properties, "P1"})
     probe = RunSpec(table, scheduler, agreement, symmetry, False, Limits(), engine, multiplicity, look)
     model = probe.model()
     one_graph = engine == "compiled" and batch_size is None
