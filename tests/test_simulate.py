@@ -57,6 +57,16 @@ def test_broken_mutants_are_caught_at_n_50_and_their_traces_replay(label, prop, 
         replay(t)
 
 
+def test_a_witness_far_from_the_origin_replays(tmp_path):
+    # A line of 1000 robots reaches h = 1998: the trace format must hold what simulate writes.
+    start = tmp_path / "start.txt"
+    start.write_text("0,3000;0,3002;1,3001")
+    code, out, err = _cli("simulate", "--starts", start, "--runs", 1, "--report-dir", tmp_path / "r", "--json")
+    assert code == 0, err
+    code, out, err = _cli("replay", tmp_path / "r" / json.loads(out)["witness"]["trace"])
+    assert code == 0 and "as claimed" in out, err
+
+
 def test_the_papers_table_shows_no_violation_at_n_50_and_its_witness_replays(tmp_path):
     code, out, err = _cli("simulate", "--robots", 50, "--runs", 2, "--report-dir", tmp_path, "--json")
     assert code == 0, err
