@@ -49,6 +49,7 @@ chained claim is the conjunction of its arguments' clauses. P5 has no argument.
 
 from __future__ import annotations
 
+import bisect
 import itertools
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -59,7 +60,7 @@ from ..world.families import Family
 from ..world.grid import AGREEMENT_FRAMES, STAY, S, frame_move, frame_view
 from .locality import ARGUMENTS, EPOCH_CHAIN, HALF_PLANES, POTENTIALS, crossing_sets
 
-__all__ = ["ChoiceVariables", "ProofClauses", "PROOF_OF", "compile_arguments", "proof_clauses"]
+__all__ = ["ChoiceVariables", "ProofClauses", "PROOF_OF", "CLAIMS", "compile_arguments", "proof_clauses"]
 
 #: The arguments (clause sets of :attr:`ProofClauses.clauses`) whose conjunction proves each
 #: claim of :func:`verifier.studies.locality.prove` for every n; a claim missing here (P5) has none.
@@ -76,6 +77,8 @@ PROOF_OF: dict[str, tuple[str, ...]] = {
 }
 # Theorem 2: P3 is proven when its three halves are.
 PROOF_OF["P3"] = tuple(dict.fromkeys(PROOF_OF["P3-deadlock"] + PROOF_OF["P3-gathered"] + PROOF_OF["P3-livelock"]))
+#: The claims with an argument, in the order of :func:`verifier.studies.locality.prove`'s verdicts.
+CLAIMS = ("P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P3-livelock", "P4", "L2", "L3", "L4", "L5", "L6")
 
 #: For a state check, a move of the other groups that it never flags: L2 flags a move up or a
 #: top robot not moving down (global S is neither); L3, L6 and P3's gathered half flag a robot
@@ -102,6 +105,10 @@ class ChoiceVariables:
 
     def var(self, c: int, k: int) -> int:
         return self.first[c] + k
+
+    def choice(self, var: int) -> int:
+        """The choice a variable belongs to."""
+        return bisect.bisect_right(self.first, var) - 1
 
     def exactly_one(self) -> list[list[int]]:
         """Each choice takes exactly one option."""

@@ -53,9 +53,12 @@ from ..world.configuration import FRAME_NAMES, vertices
 from ..world.families import Family
 from ..world.grid import AGREEMENT_FRAMES, STAY, frame_move, frame_view, view_at, view_key
 from ..world.rules import table_document
+from .counting import Count, count_models
+from .proof_clauses import CLAIMS, PROOF_OF, proof_clauses
 
-__all__ = ["Synthesis", "Working", "synthesize", "brute_force", "views_read", "reachable_views",
-           "CheckSettings", "representative", "synthesis_document"]
+__all__ = ["Synthesis", "Working", "synthesize", "synthesize_every_n", "brute_force", "views_read",
+           "reachable_views", "CheckSettings", "representative", "synthesis_document", "bounded_claims",
+           "counterexample_clauses", "option_of"]
 
 
 @dataclass(frozen=True)
@@ -103,6 +106,10 @@ class Synthesis:
     clauses: int = 0
     working: list = field(default_factory=list)   # Working, in the order found, pairwise disjoint
     seconds: float = 0.0
+    #: ``--every-n``: the proof clauses of :mod:`verifier.studies.proof_clauses` (else None).
+    proofs: object = None
+    #: The number of working tables (models), whether exact, and what counted them.
+    count: Count | None = None
 
 
 class _Recorder:
@@ -177,7 +184,7 @@ def _explored_views(model, settings: CheckSettings) -> np.ndarray:
     return seen
 
 
-def _option(family: Family, free: dict, view: int, move: int) -> tuple[int, int]:
+def option_of(family: Family, free: dict, view: int, move: int) -> tuple[int, int]:
     """(choice, option index) of a free view making ``move``; ``free`` is
     :meth:`Family.choice_of`."""
     c, mirrored = free[view]
@@ -226,7 +233,7 @@ def synthesize(family: Family, settings: CheckSettings, *, limit: int | None = N
             else:
                 for v in result.violations.values():
                     views = views_read(v.trace, table) & free.keys()
-                    clause = sorted({-var(*_option(family, free, w, table.moves[w])) for w in views})
+                    clause = sorted({-var(*option_of(family, free, w, table.moves[w])) for w in views})
                     out.clauses += 1
                     if not clause:  # every table of the family reads these views alike
                         out.seconds = time.perf_counter() - started
@@ -234,6 +241,88 @@ def synthesize(family: Family, settings: CheckSettings, *, limit: int | None = N
                     solver.add_clause(clause)
             if progress is not None:
                 progress(out)
+    out.seconds = time.perf_counter() - started
+    return out
+
+
+def bounded_claims(properties) -> tuple[str, ...]:
+    """The properties with no argument for every n (P5): ``--every-n`` checks them to K."""
+    return tuple(p for p in properties if p not in PROOF_OF)
+
+
+def counterexample_clauses(family: Family, free: dict, var, table, result) -> list[list[int]]:
+    """One clause per counterexample: some view its replay reads takes another move (module docstring)."""
+    return [sorted({-var(*option_of(family, free, w, table.moves[w])) for w in views_read(v.trace, table) & free.keys()})
+            for v in result.violations.values()]
+
+
+def synthesize_every_n(family: Family, settings: CheckSettings, *, limit: int | None = None,
+                       progress=None) -> Synthesis:
+    """Every table of ``family`` that ``verify prove`` proves has ``settings.properties`` for
+    every n, and the properties without an argument (:func:`bounded_claims`, P5) for every
+    swarm of n <= ``settings.max_robots``; counted (issue #26, items 2-3).
+
+    The solver starts from the proof clauses of the properties
+    (:meth:`~verifier.studies.proof_clauses.ProofClauses.formula`): each of its models is
+    proven for every n (the CNF-vs-prove test), so only the bounded properties are checked,
+    and their counterexamples add clauses as in :func:`synthesize`. A class is the tables
+    taking the same options on every choice some argument reads (so each claim is proven for
+    all of them or none) and, with ``max_robots``, on the views its swarms reach up to K (so
+    they share the bounded verdicts and the worst-case epochs per n). The count is of the
+    formula with the counterexample clauses (:func:`~verifier.studies.counting.count_models`):
+    every model left works, and is in a class found (each working table's class is blocked).
+    ``settings.max_robots`` may be 0 when no property is bounded: nothing is checked then.
+    """
+    from pysat.solvers import Solver
+
+    started = time.perf_counter()
+    out = Synthesis(family, settings)
+    cnf = out.proofs = proof_clauses(family, settings.agreement)
+    variables, free = cnf.variables, family.choice_of()
+    formula = [list(c) for c in cnf.formula(settings.properties)]
+    bounded = bounded_claims(settings.properties)
+    check = (CheckSettings(settings.max_robots, bounded, settings.scheduler, settings.agreement,
+                           settings.multiplicity, settings.engine, settings.jobs) if bounded else None)
+    # The choices some argument reads: a class fixes them, so every claim's status is the class's.
+    read = sorted({variables.choice(abs(lit)) for cs in cnf.clauses.values() for c in cs for lit in c})
+    learned: list[list[int]] = []
+    hard = variables.exactly_one() + formula
+    with Solver(name="cadical153", bootstrap_with=hard) as solver:
+        while [] not in formula and solver.solve():
+            if limit is not None and out.checked >= limit:
+                out.status = "limit"
+                break
+            picks = variables.picks(solver.get_model())
+            table = family.table(picks)
+            out.checked += 1
+            relevant = set(read)
+            if check is not None:
+                result = check.check(table)
+                if _incomplete(result):
+                    raise SearchIncomplete(f"the check of {table.name}: {result.incomplete}")
+                if result.violations:
+                    clauses = counterexample_clauses(family, free, variables.var, table, result)
+                    out.clauses += len(clauses)
+                    learned += clauses
+                    if [] in clauses:  # every table of the family reads these views alike
+                        break
+                    for clause in clauses:
+                        solver.add_clause(clause)
+                    if progress is not None:
+                        progress(out)
+                    continue
+            if settings.max_robots:
+                relevant |= {free[w][0] for w in reachable_views(table, settings) & free.keys()}
+            out.working.append(Working(picks, table, tuple(sorted(relevant))))
+            if not relevant:
+                break
+            solver.add_clause([-variables.var(c, picks[c]) for c in sorted(relevant)])
+            if progress is not None:
+                progress(out)
+    out.count = count_models(hard + learned, variables.count)
+    if out.status == "limit" and bounded:
+        # Untested candidates may still fail a bounded property: the count is an upper bound.
+        out.count = out.count._replace(exact=False)
     out.seconds = time.perf_counter() - started
     return out
 
@@ -277,27 +366,38 @@ def _base_class(family: Family, synthesis: Synthesis) -> str | None:
 def synthesis_document(synthesis: Synthesis) -> dict:
     """The ``--json`` document: the family, the search and every working class (its
     representative table, the views that move among those read, the choices that do not
-    matter up to K, how many tables it stands for, and its worst-case epochs per n)."""
+    matter, how many tables it stands for, its worst-case epochs per n up to K, and with
+    ``--every-n`` the claims proven for every table of it), and the count of working tables."""
     family, settings = synthesis.family, synthesis.settings
+    every_n = synthesis.proofs is not None
+    bounded = bounded_claims(settings.properties) if every_n else tuple(settings.properties)
     working = []
     for i, w in enumerate(synthesis.working, 1):
         table = representative(family, w, f"{family.name}-{i}")
         read = [v for c in w.relevant for v in family.choices[c].members]
         worst = None
-        if "P3" in settings.properties:
+        if "P3" in settings.properties and settings.max_robots:
             result = run(table, max_robots=settings.max_robots, scheduler=settings.scheduler,
                          agreement=settings.agreement, multiplicity=settings.multiplicity,
                          properties=("P4",), engine=settings.engine, jobs=settings.jobs)
             worst = [r["worst_epochs"] for r in result.per_n]
+        proven = synthesis.proofs.proven(w.picks) if every_n else None
         working.append({"name": table.name, "rules": table_document(table)["rules"],
                         "moving_views": sum(table.moves[v] != STAY for v in read),
                         "dont_care_views": sorted(view_key(family.choices[c].view)
                                                   for c in range(len(family.choices)) if c not in w.relevant),
-                        "tables": w.count(family), "worst_epochs": worst})
-    return {"family": family.name, "family_size": family.size, "max_robots": settings.max_robots,
+                        "tables": w.count(family), "worst_epochs": worst,
+                        "every_n": [pid for pid in CLAIMS if proven[pid]] if every_n else None,
+                        "to_max_robots": list(bounded)})
+    listed = sum(w.count(family) for w in synthesis.working)
+    count = synthesis.count or Count(listed, synthesis.status == "complete", "classes")
+    return {"family": family.name, "family_size": family.size, "max_robots": settings.max_robots or None,
             "base": family.base.name, "base_class": _base_class(family, synthesis),
             "properties": list(settings.properties), "scheduler": settings.scheduler,
             "agreement": settings.agreement, "multiplicity": settings.multiplicity,
+            "every_n": every_n, "proven_for_every_n": [p for p in settings.properties if p not in bounded],
+            "bounded_to_max_robots": list(bounded),
             "status": synthesis.status, "checked": synthesis.checked, "clauses": synthesis.clauses,
-            "working_tables": sum(w.count(family) for w in synthesis.working), "working": working,
+            "count": count.count, "count_exact": count.exact, "counter": count.counter,
+            "working_tables": listed, "working": working,
             "seconds": round(synthesis.seconds, 3)}
