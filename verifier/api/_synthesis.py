@@ -10,7 +10,42 @@ from typing import Callable, Iterable
 from ..errors import InputError
 from ..traces.provenance import provenance, started_now
 from ..world.rules import RuleTable
-from ._shared import Study, check_model, checked_properties, html_result
+from ._shared import Study, check_model, checked_properties, html_result, one_of
+
+
+def scope(doc: dict) -> str:
+    """What the tables of a synthesis document have: the properties proven for every n and
+    those checked for every swarm of n <= K, under the scheduler and agreement."""
+    parts = []
+    if doc.get("every_n") and doc["proven_for_every_n"]:
+        parts.append(f"{', '.join(doc['proven_for_every_n'])} proven for every n (verify prove's arguments as clauses)")
+    bounded = doc["bounded_to_max_robots"] if doc.get("every_n") else doc["properties"]
+    if bounded:
+        parts.append(f"{', '.join(bounded)} for every swarm of n <= {doc['max_robots']}")
+    return "; ".join(parts) + f" ({doc['scheduler']}, {doc['agreement']})"
+
+
+def objective_lines(obj: dict) -> list[str]:
+    """The lines ``verify synthesize --objective`` prints about the optimum."""
+    proof = "proven optimal" if obj["proven_optimal"] else "NOT proven optimal"
+    if obj["objective"] == "pareto":
+        lines = [f"Pareto front (moving views, worst-case epochs at n = {obj['at_n']}), {proof}: {obj['how']}"]
+        lines += [f"  {p['moving_views']} moving views, {p['epochs']} epochs: class {p['class'] or '(not listed)'}"
+                  for p in obj["front"]]
+        return lines
+    what = "fewest moving views" if obj["objective"] == "moves" else f"fewest worst-case epochs at n = {obj['at_n']}"
+    if obj["value"] is None:
+        return [f"{what}: none ({obj['how']})"]
+    names = ", ".join(t["class"] or "(not listed)" for t in obj["tables"])
+    if obj["objective"] == "moves":
+        attained = (f"attained by {len(obj['tables'])}" + ("" if obj["all_listed"] else " or more")
+                    + f" table(s): {names}")
+    else:  # the search stops at the first optimum: others may tie
+        attained = f"attained by {names}"
+    lines = [f"{what}: {obj['value']}, {proof} ({obj['how']}); {attained}"]
+    if obj["objective"] == "epochs":
+        lines.append(f"n - 1 = {obj['n_minus_1']}: " + ("beaten" if obj["beats_n_minus_1"] else "not beaten"))
+    return lines
 
 
 class SynthesisResult(Study):
@@ -41,21 +76,27 @@ class SynthesisResult(Study):
                 (folder / f"{table.name}.json").write_text(json.dumps(table.to_dict(), indent=2) + "\n",
                                                            encoding="utf-8")
             (stage / "synthesis.json").write_text(json.dumps(self._doc, indent=2) + "\n", encoding="utf-8")
-            write_synthesis_html(self._doc, stage)
+            write_synthesis_html(self._doc, stage, scope(self._doc),
+                                 objective_lines(self._doc["objective"]) if "objective" in self._doc else [])
 
     def text(self, report_dir: str = "reports") -> str:
         """What ``verify synthesize`` prints, naming the files under ``report_dir``."""
         doc = self._doc
-        lines = [f"family {doc['family']!r}: {doc['family_size']} tables; {', '.join(doc['properties'])} for "
-                 f"every swarm of n <= {doc['max_robots']} ({doc['scheduler']}, {doc['agreement']})",
+        lines = [f"family {doc['family']!r}: {doc['family_size']} tables; {scope(doc)}",
                  f"{doc['checked']} candidates checked, {doc['clauses']} clauses learned, {doc['seconds']:.1f} s: "
                  + ("complete" if self.complete else "stopped at --limit (incomplete)"),
-                 f"{doc['working_tables']} working tables in {len(doc['working'])} classes "
-                 f"(a class: the moves on the views its swarms reach; the rest do not matter up to n = "
-                 f"{doc['max_robots']}), written to {report_dir}/synthesized/ and {report_dir}/synthesis.html",
+                 f"{doc['count']} {'' if doc['count_exact'] else 'or more (a lower bound) '}working tables "
+                 f"({doc['counter']}) in {len(doc['working'])} classes listed (a class: " + (
+                     "the moves on the views the arguments read" + (f" and its swarms reach up to n = {doc['max_robots']}"
+                                                                    if doc["max_robots"] else "")
+                     if doc.get("every_n") else
+                     f"the moves on the views its swarms reach; the rest do not matter up to n = {doc['max_robots']}")
+                 + f"), written to {report_dir}/synthesized/ and {report_dir}/synthesis.html",
                  f"the base table {doc['base']!r}: " + (f"works, in class {doc['base_class']}" if doc["base_class"]
                                                        else "not among them" + ("" if self.complete else " yet")),
                  ""]
+        if "objective" in doc:
+            lines += objective_lines(doc["objective"]) + [""]
         if not doc["working"]:
             lines.append("no table of the family works" if self.complete else "none found yet")
             return "\n".join(lines)
@@ -69,8 +110,8 @@ class SynthesisResult(Study):
 
     def __repr__(self) -> str:
         d = self._doc
-        return (f"<SynthesisResult of {d['family']!r}: {d['working_tables']} working tables in "
-                f"{len(d['working'])} classes, n <= {d['max_robots']}{'' if self.complete else ', incomplete'}>")
+        return (f"<SynthesisResult of {d['family']!r}: {d['count']} working tables in "
+                f"{len(d['working'])} classes, {scope(d)}{'' if self.complete else ', incomplete'}>")
 
     def _repr_html_(self) -> str:
         d = self._doc
@@ -80,8 +121,7 @@ class SynthesisResult(Study):
         more = " (the first 30 shown; all in .to_json())" if len(d["working"]) > 30 else ""
         base = f"works, in class {d['base_class']}" if d["base_class"] else "not among the working tables"
         return html_result("complete" if self.complete else "incomplete (stopped at its limit)",
-                            f"family {d['family']!r}, {', '.join(d['properties'])} for every swarm of n <= "
-                            f"{d['max_robots']} ({d['scheduler']}, {d['agreement']}): {d['working_tables']} working "
+                            f"family {d['family']!r}, {scope(d)}: {d['count']} working "
                             f"tables in {len(d['working'])} classes{more}",
                             ("class", "tables", "moving views", "worst epochs per n"), rows,
                             f"the base table {d['base']!r}: {base}; each class's table: .tables",
@@ -93,20 +133,37 @@ def _family(family):
     return family_of(family, "family") if isinstance(family, dict) else resolve_family(str(family))
 
 
-def synthesize(family, *, max_robots: int, properties: Iterable[str] = ("P1", "P2", "P3"),
+def synthesize(family, *, max_robots: int | None = None, properties: Iterable[str] = ("P1", "P2", "P3"),
                scheduler: str = "ssync", agreement: str = "one-axis", multiplicity: bool = False,
-               engine: str | None = None, limit: int | None = None,
+               engine: str | None = None, limit: int | None = None, every_n: bool = False,
+               objective: str | None = None, jsonl: str | Path | None = None,
                progress: Callable[[int, int, int], None] | None = None) -> SynthesisResult:
     """Every table of a family for which ``properties`` hold for every swarm of n <=
-    ``max_robots`` (``verify synthesize``; needs python-sat).
+    ``max_robots`` or, with ``every_n``, that ``verify prove`` proves for every n
+    (``verify synthesize``; needs python-sat).
 
     Parameters
     ----------
     family : {"no-up", "all"}, path or dict
         A built-in family, a family file, or its document
         (``{"base": "paper", "free": {"001100": ["S", "SE", "stay"]}, "mirror": true}``).
+    max_robots : int, optional
+        K: the bounded check's largest swarm. Required without ``every_n``; with it, the
+        properties without an argument (P5) are checked to K and each class's worst-case
+        epochs are measured to K.
     limit : int, optional
         Stop after this many candidates (the result is then not :attr:`~SynthesisResult.complete`).
+    every_n : bool
+        Search the models of ``verify prove``'s arguments as clauses
+        (:mod:`verifier.studies.proof_clauses`, issue #26) and count them: the result's
+        ``count`` (``count_exact``) and, per class, ``every_n`` (the claims proven for every
+        table of it) and ``to_max_robots`` (the properties checked only to K).
+    objective : {"moves", "epochs", "pareto"}, optional
+        Also the best proven tables (implies ``every_n``): fewest moving views (MaxSAT),
+        fewest worst-case epochs at n = ``max_robots``, or the Pareto front of the two, each
+        with its optimality proof (:mod:`verifier.studies.objectives`).
+    jsonl : path, optional
+        Stream each class, as it is found, to this new file (one JSON object a line).
     progress : callable, optional
         Called after each candidate as ``progress(checked, working classes, clauses)``.
 
@@ -115,7 +172,7 @@ def synthesize(family, *, max_robots: int, properties: Iterable[str] = ("P1", "P
     Raises
     ------
     InputError
-        A bad family, or python-sat is missing.
+        A bad family or option, an existing ``jsonl`` file, or python-sat is missing.
     SearchIncomplete
         A candidate's check did not finish (interrupted).
 
@@ -126,18 +183,82 @@ def synthesize(family, *, max_robots: int, properties: Iterable[str] = ("P1", "P
     >>> found = verifier.synthesize(family, max_robots=3)
     >>> [t.to_dict()["rules"]["001000"] for t in found.tables]
     ['SE']
+    >>> proven = verifier.synthesize(family, every_n=True)
+    >>> proven.to_json()["count"], proven.to_json()["working"][0]["every_n"][:3]
+    (1, ['P1', 'P1e', 'P2'])
     """
     try:
         import pysat  # noqa: F401 - only to say what is missing
     except ImportError:
         raise InputError("verify synthesize: needs python-sat: pip install -e '.[synthesize]'") from None
-    from ..studies.synthesize import CheckSettings, synthesis_document
+    from ..studies.synthesize import CheckSettings, bounded_claims, synthesis_document, synthesize_every_n
     from ..studies.synthesize import synthesize as search
     check_model(scheduler, agreement)
-    settings = CheckSettings(max_robots, checked_properties(properties), scheduler, agreement, multiplicity,
-                             engine or "compiled")
-    report = (lambda s: progress(s.checked, len(s.working), s.clauses)) if progress else None
+    checked = checked_properties(properties)
+    if objective is not None:
+        from ..studies.objectives import OBJECTIVES
+        one_of("objective", objective, OBJECTIVES)
+        every_n = True
+        if objective != "moves" and max_robots is None:
+            raise InputError(f"--objective {objective}: the worst-case epochs are measured at n = K: give --max-robots K")
+    if every_n:
+        if scheduler not in ("ssync", "fsync"):
+            raise InputError(f"--every-n: verify prove has no arguments under {scheduler} (a robot may act on "
+                             "a stale view)")
+        if bounded_claims(checked) and max_robots is None:
+            raise InputError(f"--every-n: {', '.join(bounded_claims(checked))} has no argument for every n: "
+                             "give --max-robots K to check it to K")
+    elif max_robots is None:
+        raise InputError("verify synthesize: give --max-robots N (or --every-n)")
+    settings = CheckSettings(max_robots or 0, checked, scheduler, agreement, multiplicity, engine or "compiled")
     started, chosen = started_now(), _family(family)
-    doc = synthesis_document(search(chosen, settings, limit=limit, progress=report))
+    stream = _open_new(jsonl)
+    try:
+        report = _reporter(progress, stream, chosen)
+        found = (synthesize_every_n if every_n else search)(chosen, settings, limit=limit, progress=report)
+        if report is not None:
+            report(found)  # the last class (the search may end right after finding it)
+    finally:
+        if stream is not None:
+            stream.close()
+    doc = synthesis_document(found)
+    if objective is not None:
+        from ..studies.objectives import Search, objective_document
+        doc["objective"] = objective_document(Search(chosen, settings), objective, doc["working"])
     doc["provenance"] = provenance(chosen.base, started)
     return SynthesisResult(doc)
+
+
+def _open_new(path):
+    """``path`` opened for writing, refused if it exists (never overwrite a file the tool did not write)."""
+    if path is None:
+        return None
+    try:
+        return open(path, "x", encoding="utf-8")
+    except FileExistsError:
+        raise InputError(f"--jsonl {path}: the file exists (give a new file)") from None
+    except OSError as exc:
+        raise InputError(f"--jsonl {path}: {exc.strerror}") from None
+
+
+def _reporter(progress, stream, family):
+    """The search's callback: the caller's progress, and each new class written to ``stream``."""
+    if progress is None and stream is None:
+        return None
+    from ..studies.synthesize import representative
+    from ..world.rules import table_document
+    state = {"written": 0, "calls": 0}
+
+    def report(s):
+        while stream is not None and state["written"] < len(s.working):
+            state["written"] += 1
+            w = s.working[state["written"] - 1]
+            name = f"{family.name}-{state['written']}"
+            line = {"name": name, "rules": table_document(representative(family, w, name))["rules"],
+                    "tables": w.count(family)}
+            stream.write(json.dumps(line) + "\n")
+            stream.flush()
+        if progress is not None and state["calls"] < s.checked:
+            state["calls"] = s.checked
+            progress(s.checked, len(s.working), s.clauses)
+    return report

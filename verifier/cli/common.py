@@ -207,12 +207,14 @@ def _look(text: str) -> str:
 
 
 def model_options(p, properties_help: str, engine_help: str, algorithm: bool = True,
-                   engines=("compiled", *[e for e in ENGINES if e != "compiled"]), look: bool = False):
+                   engines=("compiled", *[e for e in ENGINES if e != "compiled"]), look: bool = False,
+                   robots_required: bool = True):
     """The options that say what is checked: robots, algorithm (unless not ``algorithm``:
     ``verify synthesize`` searches a family instead), scheduler, agreement, multiplicity,
     properties, engine (``verify``, ``verify mutants`` and ``verify synthesize``): ``engines``
-    are the choices, the first the default; with ``look``, ASYNC's ``--look`` too."""
-    p.add_argument("--max-robots", type=robot_count, required=True, metavar="N",
+    are the choices, the first the default; with ``look``, ASYNC's ``--look`` too; without
+    ``robots_required``, ``--max-robots`` may be left out (``verify synthesize --every-n``)."""
+    p.add_argument("--max-robots", type=robot_count, required=robots_required, metavar="N",
                    help="check every swarm of n = 1..N robots")
     if algorithm:
         algorithm_option(p)

@@ -18,26 +18,38 @@ def cmd_synthesize(args) -> int:
     bar = tqdm(desc="candidates", unit=" tables", disable=None, file=sys.stderr, leave=False)
 
     def progress(checked: int, working: int, clauses: int):
-        bar.update(1)
+        bar.update(checked - bar.n)
         bar.set_postfix_str(f"working {working} clauses {clauses}", refresh=False)
     with bar:
         found = synthesize(args.family, max_robots=args.max_robots, properties=args.properties,
                            scheduler=args.scheduler, agreement=args.agreement, multiplicity=args.multiplicity,
-                           engine=args.engine, limit=args.limit, progress=progress)
+                           engine=args.engine, limit=args.limit, every_n=args.every_n, objective=args.objective,
+                           jsonl=args.jsonl, progress=progress)
     publish(found, args, "synthesis.html")
     return ExitCode.HOLDS if found.complete else ExitCode.INCOMPLETE
 
 
 def synthesize_parser() -> Parser:
     p = Parser(prog="verify synthesize", description="Every table of a family for which the chosen "
-                "properties hold for every swarm of up to N robots (counterexample-guided, python-sat).")
+                "properties hold for every swarm of up to N robots (counterexample-guided, python-sat), "
+                "or with --every-n, that verify prove proves for every n (counted).")
     # No --algorithm: the family names its base table.
     model_options(p, f"the properties every table must have, of {','.join(PROPERTY_IDS)}; the default "
-                   "is the paper's claims", "the exploration engine", algorithm=False)
+                   "is the paper's claims", "the exploration engine", algorithm=False, robots_required=False)
     p.set_defaults(properties=("P1", "P2", "P3"))
     p.add_argument("--family", required=True, metavar="FILE|" + "|".join(BUILT_IN),
                    help="a family file (a base table and the moves some views may take) or a built-in "
                         "family: no-up (every non-empty view: S, SE, SW or stay) or all (any move)")
+    p.add_argument("--every-n", action="store_true",
+                   help="only tables verify prove proves for every n: its arguments as clauses, the tables "
+                        "counted; properties without an argument (P5) are checked to --max-robots, which is "
+                        "otherwise optional (it then sets how far each class's worst-case epochs are measured)")
+    p.add_argument("--objective", choices=("moves", "epochs", "pareto"), default=None,
+                   help="also the best tables proven for every n (implies --every-n): fewest moving views "
+                        "(MaxSAT), fewest worst-case epochs at n = --max-robots, or the Pareto front of both; "
+                        "each with its optimality proof")
+    p.add_argument("--jsonl", default=None, metavar="FILE",
+                   help="stream each class, as it is found, to FILE (a new file), one JSON object a line")
     p.add_argument("--limit", type=positive_int, default=None, metavar="M",
                    help="stop after M candidates (incomplete, exit 3)")
     p.add_argument("--json", action="store_true", help="print exactly one JSON document")

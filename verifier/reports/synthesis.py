@@ -27,7 +27,7 @@ def _epochs_plot(doc: dict, directory: Path) -> list[str]:
         return []
     plt = pyplot_module()
     fig, ax = plt.subplots(figsize=(6, 4))
-    ns = list(range(1, doc["max_robots"] + 1))
+    ns = list(range(1, len(rows[0]["worst_epochs"]) + 1))
     for w in rows:
         ax.plot(ns, w["worst_epochs"], "-", color="0.75", linewidth=0.8)
     base = next((w for w in rows if w["name"] == doc["base_class"]), None)
@@ -61,8 +61,9 @@ def _class_section(w: dict) -> str:
             f'<div class="views">{pictures}</div>')
 
 
-def synthesis_html(doc: dict, plots: list[str]) -> str:
-    """The page of a ``verify synthesize`` document, with the plots named in ``plots``."""
+def synthesis_html(doc: dict, plots: list[str], scope: str, objective: list[str] = ()) -> str:
+    """The page of a ``verify synthesize`` document, with the plots named in ``plots``, the
+    line ``scope`` saying what the tables have and the lines ``objective`` about the optimum."""
     status = "complete" if doc["status"] == "complete" else "stopped at --limit: incomplete"
     rows = [(f"<a href=\"#{escape(w['name'])}\">{escape(w['name'])}</a>", w["tables"], w["moving_views"],
              escape(" ".join("-" if e is None else str(e) for e in (w["worst_epochs"] or []))))
@@ -70,15 +71,17 @@ def synthesis_html(doc: dict, plots: list[str]) -> str:
     base = (f"works, in class <a href=\"#{escape(doc['base_class'])}\">{escape(doc['base_class'])}</a>"
             if doc["base_class"] else "not among the working tables")
     parts = [
-        f"<h1>Tables of <code>{escape(doc['family'])}</code> that work for n &le; {doc['max_robots']}</h1>",
-        f"<p>{escape(', '.join(doc['properties']))} under {escape(doc['scheduler'])}, {escape(doc['agreement'])}; "
-        f"family of {doc['family_size']} tables; {doc['checked']} candidates checked, {doc['clauses']} clauses "
-        f"learned.</p>",
+        f"<h1>Tables of <code>{escape(doc['family'])}</code> that work "
+        + ("for every n" if doc.get("every_n") else f"for n &le; {doc['max_robots']}") + "</h1>",
+        f"<p>{escape(scope)}; family of {doc['family_size']} tables; {doc['checked']} candidates checked, "
+        f"{doc['clauses']} clauses learned.</p>",
         f'<p class="status {escape(doc["status"])}">{escape(status)}</p>',
-        f"<p>{doc['working_tables']} working tables in {len(doc['working'])} classes "
+        f"<p>{doc['count']}{'' if doc['count_exact'] else ' or more'} working tables ({escape(doc['counter'])}), "
+        f"{doc['working_tables']} of them in the {len(doc['working'])} classes listed "
         f"(a class fixes the moves of the views its swarms reach). The base table <code>{escape(doc['base'])}</code>: "
         f"{base}.</p>",
     ]
+    parts += [f"<p>{escape(line)}</p>" for line in objective]
     parts += [f'<p><img src="{escape(p)}" alt="worst-case epochs of the working classes"></p>'
               for p in plots if p.endswith(".svg")]
     parts.append("<h2>Working classes</h2>")
@@ -90,10 +93,10 @@ def synthesis_html(doc: dict, plots: list[str]) -> str:
     return page(f"Synthesis: {doc['family']}", "\n".join(parts))
 
 
-def write_synthesis_html(doc: dict, directory: Path) -> Path:
+def write_synthesis_html(doc: dict, directory: Path, scope: str, objective: list[str] = ()) -> Path:
     """Write ``directory/synthesis.html`` (and the plot) into the existing folder ``directory``
     (a report folder's staging folder, :mod:`verifier.reports.folder`); returns the page's path."""
     plots = _epochs_plot(doc, directory)
     path = directory / "synthesis.html"
-    path.write_text(synthesis_html(doc, plots), encoding="utf-8")
+    path.write_text(synthesis_html(doc, plots, scope, objective), encoding="utf-8")
     return path

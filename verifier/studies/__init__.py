@@ -1,6 +1,7 @@
 """Studies built on checking: single-view mutants, Theorem 1's impossibility, synthesis of
-rule tables, cutoff proofs for every n and their certificates, Promela export, one
-start's whole state graph, simulations of large swarms, and the interactive explorer's answers."""
+rule tables (the proofs as clauses, counting models, the best tables), cutoff proofs for
+every n and their certificates, Promela export, one start's whole state graph, simulations
+of large swarms, and the interactive explorer's answers."""
 
-__all__ = ["mutants", "impossibility", "synthesize", "locality", "certificate", "certificate_check", "promela",
+__all__ = ["mutants", "impossibility", "synthesize", "proof_clauses", "counting", "objectives", "locality", "certificate", "certificate_check", "promela",
            "state_graph", "simulate", "explorer"]

@@ -12,6 +12,9 @@ which is exact up to :data:`ENUMERATION_CAP` models and a lower bound beyond.
 
 from __future__ import annotations
 
+import os
+import sys
+from contextlib import contextmanager
 from typing import NamedTuple
 
 __all__ = ["Count", "count_models", "ENUMERATION_CAP"]
@@ -41,7 +44,23 @@ def count_models(clauses, variables: int) -> Count:
     counter = pyganak.Counter()
     counter.new_vars(variables)
     counter.add_clauses(clauses)
-    return Count(int(counter.count()), True, "ganak")
+    with _quiet_stdout():
+        return Count(int(counter.count()), True, "ganak")
+
+
+@contextmanager
+def _quiet_stdout():
+    """File descriptor 1 sent to /dev/null: Ganak prints comment lines ("c o ...") from C++,
+    which would break ``--json``'s one document on stdout."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def _enumerate(clauses, variables: int) -> Count:
