@@ -86,7 +86,8 @@ class SynthesisResult(Study):
                  f"{doc['checked']} candidates checked, {doc['clauses']} clauses learned, {doc['seconds']:.1f} s: "
                  + ("complete" if self.complete else "stopped at --limit (incomplete)"),
                  f"{doc['count']} {'' if doc['count_exact'] else 'or more (a lower bound) '}working tables "
-                 f"({doc['counter']}) in {len(doc['working'])} classes listed (a class: " + (
+                 + (f"(counted: {doc['counter']}) in {len(doc['working'])} classes listed" if doc.get("every_n")
+                    else f"in {len(doc['working'])} classes") + " (a class: " + (
                      "the moves on the views the arguments read" + (f" and its swarms reach up to n = {doc['max_robots']}"
                                                                     if doc["max_robots"] else "")
                      if doc.get("every_n") else
