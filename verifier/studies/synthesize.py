@@ -311,7 +311,8 @@ def synthesize_every_n(family: Family, settings: CheckSettings, *, limit: int | 
                     if progress is not None:
                         progress(out)
                     continue
-            if settings.max_robots:
+            if settings.max_robots and len(relevant) < len(family.choices):
+                # The views reached up to K, where some choice is read by no argument.
                 relevant |= {free[w][0] for w in reachable_views(table, settings) & free.keys()}
             out.working.append(Working(picks, table, tuple(sorted(relevant))))
             if not relevant:
