@@ -111,8 +111,10 @@ class SynthesisResult(Study):
 
     def __repr__(self) -> str:
         d = self._doc
+        reach = ("proven for every n" + (f", n <= {d['max_robots']}" if d["bounded_to_max_robots"] else "")
+                 if d["every_n"] else f"n <= {d['max_robots']}")
         return (f"<SynthesisResult of {d['family']!r}: {d['count']} working tables in "
-                f"{len(d['working'])} classes, {scope(d)}{'' if self.complete else ', incomplete'}>")
+                f"{len(d['working'])} classes, {reach}{'' if self.complete else ', incomplete'}>")
 
     def _repr_html_(self) -> str:
         d = self._doc
