@@ -89,3 +89,36 @@ def test_a_view_outside_the_family_that_fails_empties_the_formula():
     cnf = compile_arguments(family)
     assert () in cnf.clauses["P3-gathered"]
     assert not any(cnf.proven([k]).get("P3") for k in range(2))
+
+
+def _picks(family, table):
+    """The options of ``table`` in ``family`` (every free view's move must be one of them)."""
+    return [c.options.index(table.moves[c.view]) for c in family.choices]
+
+
+@pytest.mark.parametrize("step", [7, pytest.param(1, marks=pytest.mark.slow)])
+def test_every_single_view_mutant_of_algorithm_1_is_judged_as_prove_judges_it(step):
+    from verifier.studies.mutants import single_view_mutants
+    family = resolve_family("all")
+    cnf = proof_clauses(family)
+    mutants = [m for m in single_view_mutants(family.base) if m.view != 0][::step]
+    answers = set()
+    for mutant in mutants:
+        verdicts = prove(mutant.table)
+        for pid, holds in cnf.proven(_picks(family, mutant.table)).items():
+            assert holds == (verdicts[pid].status == "proven"), (mutant.table.name, pid)
+            answers.add((pid, holds))
+    assert ("P3", True) in answers and ("P3", False) in answers
+
+
+def test_the_clauses_do_not_depend_on_the_scheduler_or_multiplicity():
+    # A local failure is judged under SSYNC whatever the run's scheduler; FSYNC and
+    # --multiplicity only decide violated against inconclusive.
+    family = resolve_family("no-up")
+    cnf = proof_clauses(family)
+    rng = random.Random(3)
+    for picks in _models(cnf.formula(["P1"]), cnf.variables, rng, 3):
+        table = family.table(picks)
+        proven = {pid: v.status == "proven" for pid, v in prove(table).items()}
+        for options in ({"scheduler": "fsync"}, {"multiplicity": True}):
+            assert proven == {pid: v.status == "proven" for pid, v in prove(table, **options).items()}

@@ -160,3 +160,15 @@ def test_an_existing_jsonl_file_is_refused_and_left_as_it_is(tmp_path, capsys):
     assert main(["synthesize", "--family", "no-up", "--every-n", "--jsonl", str(mine),
                  "--report-dir", str(tmp_path / "r")]) == 2
     assert mine.read_text() == "not the tool's\n" and "exists" in capsys.readouterr().err
+
+
+def test_the_objectives_check_p5_to_k_and_learn_its_counterexamples():
+    settings = CheckSettings(3, properties=("P1", "P2", "P3", "P5"))
+    expected = _brute_force(SMALL_FAMILY, settings)
+    search = Search(SMALL_FAMILY, settings)
+    best = fewest_moves(search)
+    moves = {p: search.moves_of(list(p)) for p in expected}
+    assert best.proven and best.value == min(moves.values())
+    assert sorted(map(tuple, best.ties)) == sorted(p for p, m in moves.items() if m == best.value)
+    fastest = fewest_epochs(search)
+    assert fastest.proven and tuple(fastest.picks) in expected

@@ -15,7 +15,7 @@ from .common import Parser, check_report_folder, model_options, positive_int, pu
 
 def cmd_synthesize(args) -> int:
     check_report_folder(args, "synthesize")
-    bar = tqdm(desc="candidates", unit=" tables", disable=None, file=sys.stderr, leave=False)
+    bar = tqdm(desc="synthesize", unit=" candidates", disable=None, file=sys.stderr, leave=False)
 
     def progress(checked: int, working: int, clauses: int):
         bar.update(checked - bar.n)

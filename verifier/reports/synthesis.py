@@ -78,7 +78,10 @@ def synthesis_html(doc: dict, plots: list[str], scope: str, objective: list[str]
         f'<p class="status {escape(doc["status"])}">{escape(status)}</p>',
         f"<p>{doc['count']}{'' if doc['count_exact'] else ' or more'} working tables ({escape(doc['counter'])}), "
         f"{doc['working_tables']} of them in the {len(doc['working'])} classes listed "
-        f"(a class fixes the moves of the views its swarms reach). The base table <code>{escape(doc['base'])}</code>: "
+        + ("(a class fixes the moves of the views the arguments read"
+           + (" and its swarms reach" if doc["max_robots"] else "") + ")" if doc.get("every_n")
+           else "(a class fixes the moves of the views its swarms reach)")
+        + f". The base table <code>{escape(doc['base'])}</code>: "
         f"{base}.</p>",
     ]
     parts += [f"<p>{escape(line)}</p>" for line in objective]

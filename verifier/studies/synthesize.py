@@ -54,7 +54,7 @@ from ..world.families import Family
 from ..world.grid import AGREEMENT_FRAMES, STAY, frame_move, frame_view, view_at, view_key
 from ..world.rules import table_document
 from .counting import Count, count_models
-from .proof_clauses import CLAIMS, PROOF_OF, proof_clauses
+from .proof_clauses import CLAIMS, PROOF_OF, ChoiceVariables, proof_clauses
 
 __all__ = ["Synthesis", "Working", "synthesize", "synthesize_every_n", "brute_force", "views_read",
            "reachable_views", "CheckSettings", "representative", "synthesis_document", "bounded_claims",
@@ -203,21 +203,13 @@ def synthesize(family: Family, settings: CheckSettings, *, limit: int | None = N
 
     started = time.perf_counter()
     out = Synthesis(family, settings)
-    first = list(itertools.accumulate((len(c.options) for c in family.choices), initial=1))
-    var = lambda c, k: first[c] + k
-    free = family.choice_of()
-    with Solver(name="cadical153") as solver:
-        for c, choice in enumerate(family.choices):
-            solver.add_clause([var(c, k) for k in range(len(choice.options))])
-            for a, b in itertools.combinations(range(len(choice.options)), 2):
-                solver.add_clause([-var(c, a), -var(c, b)])
+    variables, free = ChoiceVariables(family), family.choice_of()
+    with Solver(name="cadical153", bootstrap_with=variables.exactly_one()) as solver:
         while solver.solve():
             if limit is not None and out.checked >= limit:
                 out.status = "limit"
                 break
-            model = set(solver.get_model())
-            picks = [next(k for k in range(len(ch.options)) if var(c, k) in model)
-                     for c, ch in enumerate(family.choices)]
+            picks = variables.picks(solver.get_model())
             table = family.table(picks)
             result = settings.check(table)
             out.checked += 1
@@ -229,11 +221,9 @@ def synthesize(family: Family, settings: CheckSettings, *, limit: int | None = N
                 out.working.append(Working(picks, table, tuple(relevant)))
                 if not relevant:  # every table of the family works
                     break
-                solver.add_clause([-var(c, picks[c]) for c in relevant])
+                solver.add_clause([-variables.var(c, picks[c]) for c in relevant])
             else:
-                for v in result.violations.values():
-                    views = views_read(v.trace, table) & free.keys()
-                    clause = sorted({-var(*option_of(family, free, w, table.moves[w])) for w in views})
+                for clause in counterexample_clauses(family, free, variables.var, table, result):
                     out.clauses += 1
                     if not clause:  # every table of the family reads these views alike
                         out.seconds = time.perf_counter() - started
