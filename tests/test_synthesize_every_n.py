@@ -2,6 +2,7 @@
 every n, counted, and the best of them, against brute force (every table of the family
 judged on its own by ``verify prove`` and the bounded checker)."""
 
+import functools
 import itertools
 import json
 import sys
@@ -31,6 +32,11 @@ def _expand(family, synthesis):
     return out
 
 
+@functools.lru_cache(maxsize=None)
+def _statuses(family, picks, agreement):
+    return {pid: v.status for pid, v in prove(family.table(list(picks)), agreement=agreement).items()}
+
+
 def _brute_force(family, settings):
     """Every table of the family that prove proves for the properties with an argument and
     that the bounded checker passes to K for the others."""
@@ -38,11 +44,9 @@ def _brute_force(family, settings):
     proven = tuple(p for p in settings.properties if p != "P5")
     out = set()
     for picks in itertools.product(*(range(len(c.options)) for c in family.choices)):
-        table = family.table(list(picks))
-        verdicts = prove(table, agreement=settings.agreement)
-        if not all(verdicts[p].status == "proven" for p in proven):
+        if not all(_statuses(family, picks, settings.agreement)[p] == "proven" for p in proven):
             continue
-        if bounded and run(table, max_robots=settings.max_robots, properties=bounded,
+        if bounded and run(family.table(list(picks)), max_robots=settings.max_robots, properties=bounded,
                            agreement=settings.agreement).violations:
             continue
         out.add(picks)

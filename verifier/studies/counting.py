@@ -4,10 +4,11 @@
 (:mod:`verifier.studies.proof_clauses`) instead of listing them (issue #26, item 3). The
 counter is Ganak (``pyganak``, the ``count`` extra): exact, and in hundredths of a second on
 the built-in families' formulas, whatever the count. Compared on those formulas
-(docs/guide.md, "Counting"): PySDD compiles them exactly too but 50-100 times slower, and
-pyapproxmc 4.4.0 reports counts that are off by orders of magnitude (1 for a formula with
-16 models), so neither is used. Without pyganak the models are enumerated by the SAT solver,
-which is exact up to :data:`ENUMERATION_CAP` models and a lower bound beyond.
+(``bench/counters.py``, docs/claims.md "Tables proven for every n"): PySDD compiles them
+50-100 times slower and its model count wraps at 2^64, and pyapproxmc 4.4.0 reports counts
+off by orders of magnitude (1 for a formula with 16 models), so neither is used. Without
+pyganak the models are enumerated by the SAT solver, which is exact up to
+:data:`ENUMERATION_CAP` models and a lower bound beyond.
 """
 
 from __future__ import annotations
