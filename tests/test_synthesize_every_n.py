@@ -176,3 +176,13 @@ def test_the_objectives_check_p5_to_k_and_learn_its_counterexamples():
     assert sorted(map(tuple, best.ties)) == sorted(p for p, m in moves.items() if m == best.value)
     fastest = fewest_epochs(search)
     assert fastest.proven and tuple(fastest.picks) in expected
+
+
+def test_a_capped_listing_still_counts_every_proven_table(tmp_path, capsys):
+    from verifier.cli import main
+    out = tmp_path / "first.jsonl"
+    assert main(["synthesize", "--family", "no-up", "--every-n", "--limit", "3", "--json", "--jsonl", str(out),
+                 "--report-dir", str(tmp_path / "r")]) == 3
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["status"] == "limit" and len(doc["working"]) == 3 == len(out.read_text().splitlines())
+    assert doc["count"] == 16 and doc["count_exact"]  # nothing bounded: the count needs no listing
