@@ -78,7 +78,7 @@ def test_the_paper_table_is_proven_and_every_clause_is_an_argument_of_a_claim():
     assert {len(c) for c in cnf.clauses["P1e"]} == {1, 2}
     assert max(len(c) for cs in cnf.clauses.values() for c in cs) == 2
     assert set(cnf.clauses) == {a for args in PROOF_OF.values() for a in args}
-    assert set(CLAIMS) == set(PROOF_OF) == set(prove(family.base)) - {"P5"}
+    assert set(CLAIMS) == set(PROOF_OF) == set(prove(family.base))
 
 
 def test_a_view_outside_the_family_that_fails_empties_the_formula():

@@ -145,7 +145,6 @@ def test_verify_synthesize_objective_moves_states_its_optimality(tmp_path, capsy
 
 
 @pytest.mark.parametrize("args, message", [
-    (["--every-n", "--properties", "P1,P5"], "P5 has no argument for every n"),
     (["--every-n", "--scheduler", "async"], "no arguments under async"),
     (["--objective", "epochs"], "give --max-robots K"),
     ([], "give --max-robots N (or --every-n)"),

@@ -43,8 +43,9 @@ tables of several families and on the CNF's models and their single-choice mutan
 
 **Chains** (:data:`PROOF_OF`). P1 <= P1e's patches; P3 <= its deadlock and gathered
 halves and its livelock half, whose potential (``sum-h``) needs L2 and P2; P4's chain needs
-P1, L2 and P2. Every premise of these chains is a CNF itself, so "proven for every n" of a
-chained claim is the conjunction of its arguments' clauses. P5 has no argument.
+P1, L2 and P2; P5's invariant vertex (the apex of the lower cone) needs L2 and P2. Every
+premise of these chains is a CNF itself, so "proven for every n" of a chained claim is the
+conjunction of its arguments' clauses.
 """
 
 from __future__ import annotations
@@ -58,12 +59,12 @@ from ..models.ssync import SsyncModel
 from ..world.configuration import FRAME_INDEX, FRAME_NAMES
 from ..world.families import Family
 from ..world.grid import AGREEMENT_FRAMES, STAY, S, frame_move, frame_view
-from .locality import ARGUMENTS, EPOCH_CHAIN, HALF_PLANES, POTENTIALS, crossing_sets
+from .locality import ARGUMENTS, EPOCH_CHAIN, GATHERING_POINT_CHAIN, HALF_PLANES, POTENTIALS, crossing_sets
 
 __all__ = ["ChoiceVariables", "ProofClauses", "PROOF_OF", "CLAIMS", "compile_arguments", "proof_clauses"]
 
 #: The arguments (clause sets of :attr:`ProofClauses.clauses`) whose conjunction proves each
-#: claim of :func:`verifier.studies.locality.prove` for every n; a claim missing here (P5) has none.
+#: claim of :func:`verifier.studies.locality.prove` for every n.
 PROOF_OF: dict[str, tuple[str, ...]] = {
     "P1": ("P1e",),                       # P1's local failure is P1e's check on P1e's patches
     "P1e": ("P1e",),
@@ -73,12 +74,14 @@ PROOF_OF: dict[str, tuple[str, ...]] = {
     # The first potential (sum-h): its premises' arguments.
     "P3-livelock": tuple(POTENTIALS[0].premises),
     "P4": ("P1e",) + tuple(p for p in EPOCH_CHAIN if p != "P1"),
+    "P5": tuple(GATHERING_POINT_CHAIN),   # L2 and P2, arguments with clauses of their own
     "L2": ("L2",), "L3": ("L3",), "L4": ("L4",), "L5": ("L5",), "L6": ("L6",),
 }
 # Theorem 2: P3 is proven when its three halves are.
 PROOF_OF["P3"] = tuple(dict.fromkeys(PROOF_OF["P3-deadlock"] + PROOF_OF["P3-gathered"] + PROOF_OF["P3-livelock"]))
 #: The claims with an argument, in the order of :func:`verifier.studies.locality.prove`'s verdicts.
-CLAIMS = ("P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P3-livelock", "P4", "L2", "L3", "L4", "L5", "L6")
+CLAIMS = ("P1", "P1e", "P2", "P3", "P3-deadlock", "P3-gathered", "P3-livelock", "P4", "P5",
+          "L2", "L3", "L4", "L5", "L6")
 
 #: For a state check, a move of the other groups that it never flags: L2 flags a move up or a
 #: top robot not moving down (global S is neither); L3, L6 and P3's gathered half flag a robot
@@ -146,7 +149,7 @@ class ProofClauses:
 
     def proven(self, picks) -> dict[str, bool]:
         """Claim -> whether the table with ``picks`` satisfies its clauses (the claims of
-        :data:`PROOF_OF`, P5 left out)."""
+        :data:`PROOF_OF`)."""
         true = set(self.variables.literals(picks))
         holds = {a: all(any((lit in true) if lit > 0 else (-lit not in true) for lit in clause) for clause in cs) for a, cs in self.clauses.items()}
         return {pid: all(holds[a] for a in args) for pid, args in PROOF_OF.items()}
