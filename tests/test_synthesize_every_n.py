@@ -1,6 +1,6 @@
 """``verify synthesize --every-n`` and ``--objective`` (issue #26): the tables proven for
 every n, counted, and the best of them, against brute force (every table of the family
-judged on its own by ``verify prove`` and the bounded checker)."""
+judged on its own by ``verify prove``, P5 included)."""
 
 import functools
 import itertools
@@ -10,9 +10,11 @@ import sys
 import pytest
 
 from verifier.checking.run import run
+from verifier.properties.catalog import PROPERTY_IDS
 from verifier.studies.counting import count_models
 from verifier.studies.locality import prove
 from verifier.studies.objectives import Search, fewest_epochs, fewest_moves, pareto_front
+from verifier.studies.proof_clauses import PROOF_OF
 from verifier.studies.synthesize import CheckSettings, synthesize_every_n
 from verifier.world.families import family_of, resolve_family
 
@@ -38,22 +40,15 @@ def _statuses(family, picks, agreement):
 
 
 def _brute_force(family, settings):
-    """Every table of the family that prove proves for the properties with an argument and
-    that the bounded checker passes to K for the others."""
-    bounded = tuple(p for p in settings.properties if p == "P5")
-    proven = tuple(p for p in settings.properties if p != "P5")
-    out = set()
-    for picks in itertools.product(*(range(len(c.options)) for c in family.choices)):
-        if not all(_statuses(family, picks, settings.agreement)[p] == "proven" for p in proven):
-            continue
-        if bounded and run(family.table(list(picks)), max_robots=settings.max_robots, properties=bounded,
-                           agreement=settings.agreement).violations:
-            continue
-        out.add(picks)
-    return out
+    """Every table of the family that prove proves to have every property of ``settings``."""
+    return {picks for picks in itertools.product(*(range(len(c.options)) for c in family.choices))
+            if all(_statuses(family, picks, settings.agreement)[p] == "proven" for p in settings.properties)}
 
 
-@pytest.mark.parametrize("settings", [CheckSettings(0), CheckSettings(3, properties=("P1", "P2", "P3", "P5")),
+# P5 removes 16 of P1's 18 small tables: ("P1", "P5") tests P5's clauses themselves (P3 implies
+# L2 and P2, so P5's premises, and with it P5 removes nothing).
+@pytest.mark.parametrize("settings", [CheckSettings(0), CheckSettings(0, properties=("P1", "P5")),
+                                      CheckSettings(3, properties=("P1", "P2", "P3", "P5")),
                                       CheckSettings(0, properties=("P1", "L3"))])
 def test_every_n_finds_exactly_the_tables_brute_force_proves_and_counts_them(settings):
     expected = _brute_force(SMALL_FAMILY, settings)
@@ -75,8 +70,9 @@ def test_no_up_every_n_counts_sixteen_tables_with_algorithm_1_among_them():
 
 @pytest.mark.parametrize("n", [5, pytest.param(8, marks=pytest.mark.slow)])
 def test_a_table_reported_working_for_every_n_passes_the_bounded_check(n):
-    for w in synthesize_every_n(NO_UP, CheckSettings(0)).working:
-        assert run(NO_UP.table(w.picks), max_robots=n, properties=("P1", "P2", "P3")).status == "holds"
+    claims = ("P1", "P2", "P3", "P5")
+    for w in synthesize_every_n(NO_UP, CheckSettings(0, properties=claims)).working:
+        assert run(NO_UP.table(w.picks), max_robots=n, properties=claims).status == "holds"
 
 
 def _models(search):
@@ -130,10 +126,21 @@ def test_verify_synthesize_every_n_json_keeps_the_fields_and_adds_the_count(tmp_
     assert problem(doc, "synthesis") is None
     assert doc["status"] == "complete" and doc["family_size"] == 2 ** 63 and doc["base_class"] is not None
     assert doc["count"] == 16 and doc["count_exact"] is True and doc["max_robots"] is None
+    assert doc["proven_for_every_n"] == ["P1", "P2", "P3"] and doc["bounded_to_max_robots"] == []
     assert all({"P1", "P2", "P3"} <= set(w["every_n"]) and w["to_max_robots"] == [] and w["rules"]
                for w in doc["working"])
     lines = [json.loads(line) for line in out.read_text().splitlines()]
     assert [line["rules"] for line in lines] == [w["rules"] for w in doc["working"]]
+
+
+def test_p5_needs_no_max_robots_and_is_proven_for_every_table_reported(tmp_path, capsys):
+    from verifier.cli import main
+    assert main(["synthesize", "--family", "no-up", "--every-n", "--properties", "P1,P2,P3,P5", "--json",
+                 "--report-dir", str(tmp_path / "r")]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["proven_for_every_n"] == ["P1", "P2", "P3", "P5"] and doc["bounded_to_max_robots"] == []
+    assert doc["count_exact"] and doc["count"] == sum(w["tables"] for w in doc["working"]) > 0
+    assert all("P5" in w["every_n"] and w["to_max_robots"] == [] for w in doc["working"])
 
 
 def test_verify_synthesize_objective_moves_states_its_optimality(tmp_path, capsys):
@@ -165,16 +172,25 @@ def test_an_existing_jsonl_file_is_refused_and_left_as_it_is(tmp_path, capsys):
     assert mine.read_text() == "not the tool's\n" and "exists" in capsys.readouterr().err
 
 
-def test_the_objectives_check_p5_to_k_and_learn_its_counterexamples():
+def test_the_objectives_search_exactly_the_tables_prove_proves_p5_included():
     settings = CheckSettings(3, properties=("P1", "P2", "P3", "P5"))
     expected = _brute_force(SMALL_FAMILY, settings)
     search = Search(SMALL_FAMILY, settings)
+    assert set(map(tuple, _models(search))) == expected
     best = fewest_moves(search)
     moves = {p: search.moves_of(list(p)) for p in expected}
     assert best.proven and best.value == min(moves.values())
     assert sorted(map(tuple, best.ties)) == sorted(p for p, m in moves.items() if m == best.value)
     fastest = fewest_epochs(search)
-    assert fastest.proven and tuple(fastest.picks) in expected
+    epochs = {p: run(SMALL_FAMILY.table(list(p)), max_robots=3, properties=("P4",)).per_n[-1]["worst_epochs"]
+              for p in expected}
+    assert fastest.proven and tuple(fastest.picks) in expected and fastest.value == min(epochs.values())
+
+
+def test_every_property_has_an_argument_so_none_is_left_to_a_bounded_check():
+    # The proof clauses skip a property without an argument (PROOF_OF.get): one would be
+    # reported proven unchecked. Every property of the catalog must have one.
+    assert set(PROPERTY_IDS) <= set(PROOF_OF)
 
 
 def test_a_capped_listing_still_counts_every_proven_table(tmp_path, capsys):
@@ -184,4 +200,4 @@ def test_a_capped_listing_still_counts_every_proven_table(tmp_path, capsys):
                  "--report-dir", str(tmp_path / "r")]) == 3
     doc = json.loads(capsys.readouterr().out)
     assert doc["status"] == "limit" and len(doc["working"]) == 3 == len(out.read_text().splitlines())
-    assert doc["count"] == 16 and doc["count_exact"]  # nothing bounded: the count needs no listing
+    assert doc["count"] == 16 and doc["count_exact"]  # the count is of the formula: it needs no listing

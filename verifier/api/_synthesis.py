@@ -14,15 +14,14 @@ from ._shared import Study, check_model, checked_properties, html_result, one_of
 
 
 def scope(doc: dict) -> str:
-    """What the tables of a synthesis document have: the properties proven for every n and
-    those checked for every swarm of n <= K, under the scheduler and agreement."""
-    parts = []
-    if doc.get("every_n") and doc["proven_for_every_n"]:
-        parts.append(f"{', '.join(doc['proven_for_every_n'])} proven for every n (verify prove's arguments as clauses)")
-    bounded = doc["bounded_to_max_robots"] if doc.get("every_n") else doc["properties"]
-    if bounded:
-        parts.append(f"{', '.join(bounded)} for every swarm of n <= {doc['max_robots']}")
-    return "; ".join(parts) + f" ({doc['scheduler']}, {doc['agreement']})"
+    """What the tables of a synthesis document have: with ``--every-n`` the properties proven
+    for every n (every property has an argument), else those checked for every swarm of
+    n <= K, under the scheduler and agreement."""
+    if doc.get("every_n"):
+        what = f"{', '.join(doc['proven_for_every_n'])} proven for every n (verify prove's arguments as clauses)"
+    else:
+        what = f"{', '.join(doc['properties'])} for every swarm of n <= {doc['max_robots']}"
+    return f"{what} ({doc['scheduler']}, {doc['agreement']})"
 
 
 def objective_lines(obj: dict) -> list[str]:
@@ -111,8 +110,7 @@ class SynthesisResult(Study):
 
     def __repr__(self) -> str:
         d = self._doc
-        reach = ("proven for every n" + (f", n <= {d['max_robots']}" if d["bounded_to_max_robots"] else "")
-                 if d["every_n"] else f"n <= {d['max_robots']}")
+        reach = "proven for every n" if d["every_n"] else f"n <= {d['max_robots']}"
         return (f"<SynthesisResult of {d['family']!r}: {d['count']} working tables in "
                 f"{len(d['working'])} classes, {reach}{'' if self.complete else ', incomplete'}>")
 
@@ -151,16 +149,18 @@ def synthesize(family, *, max_robots: int | None = None, properties: Iterable[st
         A built-in family, a family file, or its document
         (``{"base": "paper", "free": {"001100": ["S", "SE", "stay"]}, "mirror": true}``).
     max_robots : int, optional
-        K: the bounded check's largest swarm. Required without ``every_n``; with it, the
-        properties without an argument (P5) are checked to K and each class's worst-case
-        epochs are measured to K.
+        K: the bounded check's largest swarm. Required without ``every_n``; with it, optional:
+        nothing is checked to K (every property, P5 included, has an argument), K only sets how
+        far each class's worst-case epochs are measured (and is the n of ``objective``
+        ``"epochs"`` and ``"pareto"``).
     limit : int, optional
         Stop after this many candidates (the result is then not :attr:`~SynthesisResult.complete`).
     every_n : bool
         Search the models of ``verify prove``'s arguments as clauses
         (:mod:`verifier.studies.proof_clauses`, issue #26) and count them: the result's
         ``count`` (``count_exact``) and, per class, ``every_n`` (the claims proven for every
-        table of it) and ``to_max_robots`` (the properties checked only to K).
+        table of it). Every selected property is proven for every n for every table reported
+        (each has an argument under SSYNC and FSYNC), so ``to_max_robots`` is empty.
     objective : {"moves", "epochs", "pareto"}, optional
         Also the best proven tables (implies ``every_n``): fewest moving views (MaxSAT),
         fewest worst-case epochs at n = ``max_robots``, or the Pareto front of the two, each
@@ -194,7 +194,7 @@ def synthesize(family, *, max_robots: int | None = None, properties: Iterable[st
         import pysat  # noqa: F401 - only to say what is missing
     except ImportError:
         raise InputError("verify synthesize: needs python-sat: pip install -e '.[synthesize]'") from None
-    from ..studies.synthesize import CheckSettings, bounded_claims, synthesis_document, synthesize_every_n
+    from ..studies.synthesize import CheckSettings, synthesis_document, synthesize_every_n
     from ..studies.synthesize import synthesize as search
     check_model(scheduler, agreement)
     checked = checked_properties(properties)
@@ -208,9 +208,6 @@ def synthesize(family, *, max_robots: int | None = None, properties: Iterable[st
         if scheduler not in ("ssync", "fsync"):
             raise InputError(f"--every-n: verify prove has no arguments under {scheduler} (a robot may act on "
                              "a stale view)")
-        if bounded_claims(checked) and max_robots is None:
-            raise InputError(f"--every-n: {', '.join(bounded_claims(checked))} has no argument for every n: "
-                             "give --max-robots K to check it to K")
     elif max_robots is None:
         raise InputError("verify synthesize: give --max-robots N (or --every-n)")
     settings = CheckSettings(max_robots or 0, checked, scheduler, agreement, multiplicity, engine or "compiled")

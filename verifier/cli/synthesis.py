@@ -42,8 +42,9 @@ def synthesize_parser() -> Parser:
                         "family: no-up (every non-empty view: S, SE, SW or stay) or all (any move)")
     p.add_argument("--every-n", action="store_true",
                    help="only tables verify prove proves for every n: its arguments as clauses, the tables "
-                        "counted; properties without an argument (P5) are checked to --max-robots, which is "
-                        "otherwise optional (it then sets how far each class's worst-case epochs are measured)")
+                        "counted; every property (P5 included) has an argument, so nothing is checked to "
+                        "--max-robots, which is optional (it sets how far each class's worst-case epochs "
+                        "are measured)")
     p.add_argument("--objective", choices=("moves", "epochs", "pareto"), default=None,
                    help="also the best tables proven for every n (implies --every-n): fewest moving views "
                         "(MaxSAT), fewest worst-case epochs at n = --max-robots, or the Pareto front of both; "

@@ -2,9 +2,9 @@
 worst-case epochs at n = K, and the Pareto front of the two (issue #26, item 4).
 
 The tables searched are the models of the proof clauses of the properties
-(:mod:`verifier.studies.proof_clauses`) with the counterexample clauses of the properties
-that have no argument (P5, checked to K as :func:`verifier.studies.synthesize.synthesize_every_n`
-does): every one is proven for every n, and the clauses only remove tables that fail.
+(:mod:`verifier.studies.proof_clauses`), as in :func:`verifier.studies.synthesize.synthesize_every_n`:
+every property has an argument under SSYNC and FSYNC (P5 <= L2, P2), so every model is
+proven for every n and none is checked to K; only the epochs are measured at n = K.
 
 **Moves** (:func:`fewest_moves`). A table's moving views are the free views whose move is
 not ``stay`` (a tied choice sets two views) plus the base table's moving views outside the
@@ -39,7 +39,7 @@ from ..world.families import Family
 from ..world.grid import STAY
 from ..world.rules import table_document
 from .proof_clauses import proof_clauses
-from .synthesize import CheckSettings, bounded_claims, counterexample_clauses, option_of, views_read
+from .synthesize import CheckSettings, option_of, views_read
 
 __all__ = ["OBJECTIVES", "objective_document", "Optimum", "Point", "fewest_moves", "fewest_epochs", "pareto_front", "Search", "ALL_OPTIMA_CAP"]
 
@@ -63,9 +63,9 @@ class Optimum:
 
 
 class Search:
-    """The hard clauses of one family and setting, the clauses learned so far (counterexamples
-    of the bounded properties, epoch witnesses) and each checked table's results, shared by
-    the objectives so no table is checked twice."""
+    """The hard clauses of one family and setting (the proof clauses), the epoch witnesses
+    learned so far and each measured table's worst case, shared by the objectives so no table
+    is measured twice."""
 
     def __init__(self, family: Family, settings: CheckSettings):
         self.family, self.settings = family, settings
@@ -73,8 +73,6 @@ class Search:
         self.variables = cnf.variables
         self.free = family.choice_of()
         self.hard = self.variables.exactly_one() + [list(c) for c in cnf.formula(settings.properties)]
-        self.bounded = bounded_claims(settings.properties)
-        self.learned: list[list[int]] = []    # counterexamples: the tables they remove fail
         self.witnesses: list[tuple[int, list[int]]] = []   # (E, clause): tables removed have >= E epochs
         self.checked = 0
         self._epochs: dict[tuple, tuple[int, list[int]]] = {}
@@ -119,23 +117,6 @@ class Search:
         return extra + enc.clauses
 
     # ------------------------------------------------------------ checking a candidate
-    def fails(self, picks) -> list[list[int]]:
-        """The clauses of the table's counterexamples to the bounded properties up to K (none:
-        it works); they are also kept in :attr:`learned`."""
-        if not self.bounded:
-            return []
-        s = self.settings
-        table = self.family.table(picks)
-        result = run(table, max_robots=s.max_robots, scheduler=s.scheduler, agreement=s.agreement,
-                     multiplicity=s.multiplicity, properties=self.bounded, engine=s.engine, jobs=s.jobs,
-                     stop_at_first=True)
-        self.checked += 1
-        if result.status == "incomplete":
-            raise SearchIncomplete(f"the check of {table.name}: {result.incomplete}")
-        clauses = counterexample_clauses(self.family, self.free, self.variables.var, table, result)
-        self.learned += clauses
-        return clauses
-
     def epochs(self, picks) -> tuple[int, list[int]]:
         """The table's worst-case epochs at n = K and its witness clause (module docstring)."""
         key = tuple(picks)
@@ -173,7 +154,7 @@ def _maxsat(search: Search, extra) -> list | None:
     """A model of the hard clauses and ``extra`` with the fewest moving views (RC2), or None."""
     from pysat.examples.rc2 import RC2
     from pysat.formula import WCNF
-    hard = search.hard + search.learned + extra
+    hard = search.hard + extra
     if [] in hard:
         return None
     wcnf = WCNF()
@@ -186,26 +167,15 @@ def _maxsat(search: Search, extra) -> list | None:
     return model
 
 
-def _min_moves(search: Search, extra=()) -> list | None:
-    """The fewest-moves table that passes the bounded properties, under ``extra`` (CEGIS)."""
-    extra = list(extra)
-    while True:
-        model = _maxsat(search, extra)
-        if model is None:
-            return None
-        picks = search.variables.picks(model)
-        if not search.fails(picks):
-            return picks
-
-
 def fewest_moves(search: Search) -> Optimum:
     """The fewest moving views (module docstring), proven by UNSAT of one fewer, with every
     table attaining it (up to :data:`ALL_OPTIMA_CAP`)."""
-    picks = _min_moves(search)
-    if picks is None:
-        return Optimum("moves", None, None, True, "no table of the family is proven and works", checked=search.checked)
+    model = _maxsat(search, [])
+    if model is None:
+        return Optimum("moves", None, None, True, "no table of the family is proven", checked=search.checked)
+    picks = search.variables.picks(model)
     best = search.moves_of(picks)
-    better = _solve(search.hard + search.learned + search.at_most(best - 1))
+    better = _solve(search.hard + search.at_most(best - 1))
     ties, complete = _all_with_moves(search, best)
     return Optimum("moves", best, picks, better is None,
                    "RC2 (MaxSAT) minimum; no table with fewer moving views: UNSAT" if better is None
@@ -214,25 +184,19 @@ def fewest_moves(search: Search) -> Optimum:
 
 
 def _all_with_moves(search: Search, bound: int) -> tuple[list, bool]:
-    """Every working table with at most ``bound`` moving views (up to the cap), and whether all were listed."""
+    """Every proven table with at most ``bound`` moving views (up to the cap), and whether all were listed."""
     from pysat.solvers import Solver
     out = []
-    clauses = search.hard + search.learned + search.at_most(bound)
+    clauses = search.hard + search.at_most(bound)
     if [] in clauses:
         return out, True
     with Solver(name="cadical153", bootstrap_with=clauses) as solver:
         while solver.solve():
             picks = search.variables.picks(solver.get_model())
             solver.add_clause([-lit for lit in search.variables.literals(picks)])
-            learned = search.fails(picks)
-            if [] in learned:
-                break
-            if not learned:
-                out.append(picks)
-                if len(out) >= ALL_OPTIMA_CAP:
-                    return out, False
-            for clause in learned:
-                solver.add_clause(clause)
+            out.append(picks)
+            if len(out) >= ALL_OPTIMA_CAP:
+                return out, False
     return out, True
 
 
@@ -240,18 +204,11 @@ def fewest_epochs(search: Search, extra=()) -> Optimum:
     """The smallest worst-case epochs at n = K (module docstring), proven by UNSAT."""
     from pysat.solvers import Solver
     best, best_picks = None, None
-    clauses = search.hard + search.learned + list(extra)
+    clauses = search.hard + list(extra)
     if [] not in clauses:
         with Solver(name="cadical153", bootstrap_with=clauses) as solver:
             while solver.solve():
                 picks = search.variables.picks(solver.get_model())
-                learned = search.fails(picks)
-                if [] in learned:
-                    break
-                if learned:
-                    for clause in learned:
-                        solver.add_clause(clause)
-                    continue
                 worst, clause = search.epochs(picks)
                 if best is None or worst < best:
                     best, best_picks = worst, picks
@@ -260,7 +217,7 @@ def fewest_epochs(search: Search, extra=()) -> Optimum:
                 solver.add_clause(clause)
     how = (f"counterexample-guided: every table left has a witness of at least {best} epochs at n = "
            f"{search.settings.max_robots}; none better: UNSAT" if best is not None
-           else "no table of the family is proven and works")
+           else "no table of the family is proven")
     return Optimum("epochs", best, best_picks, True, how, checked=search.checked)
 
 
@@ -282,9 +239,10 @@ def pareto_front(search: Search) -> list[Point]:
     bound = None   # every table on the front beats this many epochs
     while True:
         while True:
-            picks = _min_moves(search, search.witness_clauses(bound))
-            if picks is None:
+            model = _maxsat(search, search.witness_clauses(bound))
+            if model is None:
                 return points
+            picks = search.variables.picks(model)
             worst, _ = search.epochs(picks)
             if bound is None or worst < bound:
                 break

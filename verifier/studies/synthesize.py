@@ -54,10 +54,10 @@ from ..world.families import Family
 from ..world.grid import AGREEMENT_FRAMES, STAY, frame_move, frame_view, view_at, view_key
 from ..world.rules import table_document
 from .counting import Count, count_models
-from .proof_clauses import CLAIMS, PROOF_OF, ChoiceVariables, proof_clauses
+from .proof_clauses import CLAIMS, ChoiceVariables, proof_clauses
 
 __all__ = ["Synthesis", "Working", "synthesize", "synthesize_every_n", "brute_force", "views_read",
-           "reachable_views", "CheckSettings", "representative", "synthesis_document", "bounded_claims",
+           "reachable_views", "CheckSettings", "representative", "synthesis_document",
            "counterexample_clauses", "option_of"]
 
 
@@ -235,11 +235,6 @@ def synthesize(family: Family, settings: CheckSettings, *, limit: int | None = N
     return out
 
 
-def bounded_claims(properties) -> tuple[str, ...]:
-    """The properties with no argument for every n (P5): ``--every-n`` checks them to K."""
-    return tuple(p for p in properties if p not in PROOF_OF)
-
-
 def counterexample_clauses(family: Family, free: dict, var, table, result) -> list[list[int]]:
     """One clause per counterexample: some view its replay reads takes another move (module docstring)."""
     return [sorted({-var(*option_of(family, free, w, table.moves[w])) for w in views_read(v.trace, table) & free.keys()})
@@ -249,19 +244,18 @@ def counterexample_clauses(family: Family, free: dict, var, table, result) -> li
 def synthesize_every_n(family: Family, settings: CheckSettings, *, limit: int | None = None,
                        progress=None) -> Synthesis:
     """Every table of ``family`` that ``verify prove`` proves has ``settings.properties`` for
-    every n, and the properties without an argument (:func:`bounded_claims`, P5) for every
-    swarm of n <= ``settings.max_robots``; counted (issue #26, items 2-3).
+    every n; counted (issue #26, items 2-3).
 
-    The solver starts from the proof clauses of the properties
-    (:meth:`~verifier.studies.proof_clauses.ProofClauses.formula`): each of its models is
-    proven for every n (the CNF-vs-prove test), so only the bounded properties are checked,
-    and their counterexamples add clauses as in :func:`synthesize`. A class is the tables
-    taking the same options on every choice some argument reads (so each claim is proven for
-    all of them or none) and, with ``max_robots``, on the views its swarms reach up to K (so
-    they share the bounded verdicts and the worst-case epochs per n). The count is of the
-    formula with the counterexample clauses (:func:`~verifier.studies.counting.count_models`):
-    every model left works, and is in a class found (each working table's class is blocked).
-    ``settings.max_robots`` may be 0 when no property is bounded: nothing is checked then.
+    The tables are the models of the proof clauses of the properties
+    (:meth:`~verifier.studies.proof_clauses.ProofClauses.formula`): each is proven for every n
+    (the CNF-vs-prove test), so none is checked. Every property of ``verify prove`` has an
+    argument under SSYNC and FSYNC (:data:`~verifier.studies.proof_clauses.PROOF_OF`; P5 <= L2,
+    P2, the apex of the lower cone), and the callers refuse the other schedulers. A class is
+    the tables taking the same options on every choice some argument reads (so each claim is
+    proven for all of them or none) and, with ``settings.max_robots`` K, on the views its
+    swarms reach up to K (so they share the worst-case epochs per n); ``max_robots`` may be 0.
+    The count is of the formula (:func:`~verifier.studies.counting.count_models`), so it is
+    exact even when the listing stops at ``limit``.
     """
     from pysat.solvers import Solver
 
@@ -270,12 +264,8 @@ def synthesize_every_n(family: Family, settings: CheckSettings, *, limit: int | 
     cnf = out.proofs = proof_clauses(family, settings.agreement)
     variables, free = cnf.variables, family.choice_of()
     formula = [list(c) for c in cnf.formula(settings.properties)]
-    bounded = bounded_claims(settings.properties)
-    check = (CheckSettings(settings.max_robots, bounded, settings.scheduler, settings.agreement,
-                           settings.multiplicity, settings.engine, settings.jobs) if bounded else None)
     # The choices some argument reads: a class fixes them, so every claim's status is the class's.
     read = sorted({variables.choice(abs(lit)) for cs in cnf.clauses.values() for c in cs for lit in c})
-    learned: list[list[int]] = []
     hard = variables.exactly_one() + formula
     with Solver(name="cadical153", bootstrap_with=hard) as solver:
         while [] not in formula and solver.solve():
@@ -286,21 +276,6 @@ def synthesize_every_n(family: Family, settings: CheckSettings, *, limit: int | 
             table = family.table(picks)
             out.checked += 1
             relevant = set(read)
-            if check is not None:
-                result = check.check(table)
-                if _incomplete(result):
-                    raise SearchIncomplete(f"the check of {table.name}: {result.incomplete}")
-                if result.violations:
-                    clauses = counterexample_clauses(family, free, variables.var, table, result)
-                    out.clauses += len(clauses)
-                    learned += clauses
-                    if [] in clauses:  # every table of the family reads these views alike
-                        break
-                    for clause in clauses:
-                        solver.add_clause(clause)
-                    if progress is not None:
-                        progress(out)
-                    continue
             if settings.max_robots and len(relevant) < len(family.choices):
                 # The views reached up to K, where some choice is read by no argument.
                 relevant |= {free[w][0] for w in reachable_views(table, settings) & free.keys()}
@@ -310,10 +285,7 @@ def synthesize_every_n(family: Family, settings: CheckSettings, *, limit: int | 
             solver.add_clause([-variables.var(c, picks[c]) for c in sorted(relevant)])
             if progress is not None:
                 progress(out)
-    out.count = count_models(hard + learned, variables.count)
-    if out.status == "limit" and bounded:
-        # Untested candidates may still fail a bounded property: the count is an upper bound.
-        out.count = out.count._replace(exact=False)
+    out.count = count_models(hard, variables.count)
     out.seconds = time.perf_counter() - started
     return out
 
@@ -361,7 +333,9 @@ def synthesis_document(synthesis: Synthesis) -> dict:
     ``--every-n`` the claims proven for every table of it), and the count of working tables."""
     family, settings = synthesis.family, synthesis.settings
     every_n = synthesis.proofs is not None
-    bounded = bounded_claims(settings.properties) if every_n else tuple(settings.properties)
+    # With --every-n every property is proven (each has an argument, proof_clauses.PROOF_OF):
+    # none is checked only to K.
+    bounded = () if every_n else tuple(settings.properties)
     working = []
     for i, w in enumerate(synthesis.working, 1):
         table = representative(family, w, f"{family.name}-{i}")
