@@ -20,7 +20,7 @@ from verifier.world.families import family_of, resolve_family
 
 pytest.importorskip("pysat")
 
-#: Mirror-tied views of small swarms, each with moves that keep or break the proofs: 36 tables.
+#: Mirror-tied views of small swarms, each with moves that keep or break the proofs: 24 tables.
 SMALL = {"001000": ["SE", "S", "stay"], "000100": ["S", "stay", "SW"], "001100": ["S", "SE", "stay", "SW"]}
 SMALL_FAMILY = family_of({"name": "small", "base": "paper", "mirror": True, "free": SMALL}, "small")
 NO_UP = resolve_family("no-up")
