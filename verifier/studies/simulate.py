@@ -318,25 +318,8 @@ class Run:
         if self.woken.all():
             self.epoch += 1
             self.woken[:] = False
-        if lost:
-            self._found("P1e", "lost-neighbour")
-            if not is_connected(zip(self.c.tolist(), self.h.tolist())):
-                # Without P1e every edge of the visibility graph survives the round (each
-                # moving robot stays beside each former neighbour), so only a P1e round can
-                # disconnect the swarm.
-                self._found("P1", "disconnection")
-                self.stopped = "disconnection"
-                return
-        after = _bounds(self.c, self.h)
-        if any(e0 == e1 and d1 > d0 for e0, e1, d0, d1 in ((before[0], after[0], before[2], after[2]),
-                                                          (before[1], after[1], before[3], after[3]))):
-            self._found("L4", "depth-increase")
-        if after[1] - after[0] > before[1] - before[0]:
-            self._found("L5", "width-increase")
-        c0, c1, h0, h1 = self.polygon
-        c, h = self.c, self.h
-        if ((c < c0) | (c > c1) | (h > h1) | (h < h0 - (c - c0)) | (h < h0 - (c1 - c))).any():
-            self._found("P2", "escape")
+        if not self._after_moves(lost, before, self.c, self.h):
+            return
         self.look = self.kernel.look(self.c, self.h, self.frames)
         self._check_state()
         if self.done:
@@ -348,6 +331,29 @@ class Run:
         if back < t and self.last_woken.min() > back and self.moving[t] > self.moving[back]:
             self._found("P3", "livelock", loop_back_to=back)
             self.stopped = "livelock"
+
+    def _after_moves(self, lost: bool, before, c: np.ndarray, h: np.ndarray) -> bool:
+        """The checks after a round (ASYNC: a Move) that moved the robots at ``c``, ``h``:
+        P1e and P1 (False: the swarm is disconnected and the run stops), L4, L5 and P2."""
+        if lost:
+            self._found("P1e", "lost-neighbour")
+            if not is_connected(zip(self.c.tolist(), self.h.tolist())):
+                # Without P1e every edge of the visibility graph survives the round (each
+                # moving robot stays beside each former neighbour), so only a P1e round (or
+                # Move) can disconnect the swarm.
+                self._found("P1", "disconnection")
+                self.stopped = "disconnection"
+                return False
+        after = _bounds(self.c, self.h)
+        if any(e0 == e1 and d1 > d0 for e0, e1, d0, d1 in ((before[0], after[0], before[2], after[2]),
+                                                          (before[1], after[1], before[3], after[3]))):
+            self._found("L4", "depth-increase")
+        if after[1] - after[0] > before[1] - before[0]:
+            self._found("L5", "width-increase")
+        c0, c1, h0, h1 = self.polygon
+        if ((c < c0) | (c > c1) | (h > h1) | (h < h0 - (c - c0)) | (h < h0 - (c1 - c))).any():
+            self._found("P2", "escape")
+        return True
 
     def slowness(self) -> tuple[int, int, int]:
         """``(H_t, robots on H_t, sum of h)``: what the greedy and beam adversaries keep large."""
@@ -454,23 +460,8 @@ class AsyncRun(Run):
         self.occupied[new] += 1
         self.pending[r] = _IDLE
         self._completed(r)
-        if lost:
-            self._found("P1e", "lost-neighbour")
-            if not is_connected(zip(self.c.tolist(), self.h.tolist())):
-                # As under SSYNC, only a Move that breaks P1e can disconnect the swarm.
-                self._found("P1", "disconnection")
-                self.stopped = "disconnection"
-                return
-        after = _bounds(self.c, self.h)
-        if any(e0 == e1 and d1 > d0 for e0, e1, d0, d1 in ((before[0], after[0], before[2], after[2]),
-                                                          (before[1], after[1], before[3], after[3]))):
-            self._found("L4", "depth-increase")
-        if after[1] - after[0] > before[1] - before[0]:
-            self._found("L5", "width-increase")
-        c0, c1, h0, h1 = self.polygon
-        c, h = new
-        if c < c0 or c > c1 or h > h1 or h < h0 - (c - c0) or h < h0 - (c1 - c):
-            self._found("P2", "escape")
+        if not self._after_moves(lost, before, *(np.array([x]) for x in new)):
+            return
         self.look = self.kernel.look(self.c, self.h, self.frames)
         self._check_state()
         if self.done:
