@@ -53,7 +53,9 @@ from __future__ import annotations
 import bisect
 import itertools
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cached_property, lru_cache
+
+import numpy as np
 
 from ..models.ssync import SsyncModel
 from ..world.configuration import FRAME_INDEX, FRAME_NAMES
@@ -150,9 +152,27 @@ class ProofClauses:
     def proven(self, picks) -> dict[str, bool]:
         """Claim -> whether the table with ``picks`` satisfies its clauses (the claims of
         :data:`PROOF_OF`)."""
-        true = set(self.variables.literals(picks))
-        holds = {a: all(any((lit in true) if lit > 0 else (-lit not in true) for lit in clause) for clause in cs) for a, cs in self.clauses.items()}
+        pad = self.variables.count + 1
+        true = np.zeros(pad + 1, dtype=bool)
+        true[self.variables.literals(picks)] = True
+        true[pad] = True   # the pad of a short clause: it never saves it
+        # Every literal is negative: a clause fails exactly when all its variables are true
+        # (an empty clause, all pad, always fails).
+        holds = {a: not true[rows].all(axis=1).any() for a, rows in self._rows.items()}
         return {pid: all(holds[a] for a in args) for pid, args in PROOF_OF.items()}
+
+    @cached_property
+    def _rows(self) -> dict[str, np.ndarray]:
+        """Each argument's clauses as rows of their variables, padded with ``count + 1``."""
+        pad, out = self.variables.count + 1, {}
+        for a, cs in self.clauses.items():
+            if any(lit > 0 for c in cs for lit in c):
+                raise ValueError(f"the clauses of {a} are not all negative literals")
+            rows = np.full((len(cs), max((len(c) for c in cs), default=0) or 1), pad, dtype=np.int64)
+            for i, c in enumerate(cs):
+                rows[i, :len(c)] = [-lit for lit in c]
+            out[a] = rows
+        return out
 
 
 def _model(family: Family, agreement: str) -> SsyncModel:
