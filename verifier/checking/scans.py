@@ -56,6 +56,10 @@ class Finder:
         return prop in self.wanted and prop not in self.found
 
     def record(self, prop, kind, description, start: Swarm, rounds, loop_back_to=None, other=None):
+        # A reduced model's events become the events a trace names (identity for the others).
+        rounds, loop_back_to = self.model.trace_events(start, rounds, loop_back_to)
+        if other is not None:
+            other, _ = self.model.trace_events(start, other)
         doc = build_trace(prop=BY_ID[prop], kind=kind, description=description, table=self.model.table,
                           scheduler=self.model.scheduler, agreement=self.model.agreement,
                           start=start, rounds=rounds, loop_back_to=loop_back_to, other=other,

@@ -15,6 +15,7 @@ import numpy as np
 from ..explore import Limits
 from ..models.asynchronous import AsyncModel
 from ..models.camera import CameraModel
+from ..models.camera_interval import IntervalModel
 from ..models.fsync import FsyncModel
 from ..models.ssync import SsyncModel
 from ..world.rules import RuleTable
@@ -46,6 +47,8 @@ class RunSpec:
     look: str = field(default="atomic", repr=False)
 
     def model(self):
+        if self.look == "interval":
+            return IntervalModel(self.table, self.agreement, self.symmetry)
         if self.look != "atomic":
             return CameraModel(self.table, self.agreement, self.symmetry, self.look)
         return MODELS[self.scheduler](self.table, self.agreement, self.symmetry)

@@ -199,6 +199,12 @@ class SsyncModel:
             rounds.append(sorted(taken))
         return start, rounds, swarm
 
+    def trace_events(self, start, rounds, loop_back_to=None):
+        """The rounds or events a trace document names for ``rounds`` from ``start`` (and
+        the index its cycle loops back to): :meth:`label_path`'s own, except under a
+        reduced model (:class:`verifier.models.camera_interval.IntervalModel`)."""
+        return rounds, loop_back_to
+
     def witness_action(self, state: State, group: int):
         """A round that activates one robot of ``group`` and nobody else."""
         return ((group, 1),)
