@@ -14,8 +14,8 @@ import numpy as np
 
 from ..explore import Limits
 from ..models.asynchronous import AsyncModel
-from ..models.camera import CameraModel
 from ..models.camera_interval import IntervalModel
+from ..models.camera_sweep import SweepModel
 from ..models.fsync import FsyncModel
 from ..models.ssync import SsyncModel
 from ..world.rules import RuleTable
@@ -50,7 +50,7 @@ class RunSpec:
         if self.look == "interval":
             return IntervalModel(self.table, self.agreement, self.symmetry)
         if self.look != "atomic":
-            return CameraModel(self.table, self.agreement, self.symmetry, self.look)
+            return SweepModel(self.table, self.agreement, self.symmetry, self.look)
         return MODELS[self.scheduler](self.table, self.agreement, self.symmetry)
 
 
