@@ -137,9 +137,12 @@ class CameraModel(AsyncModel):
     )
 
     # -------------------------------------------------------------- the model
-    @staticmethod
-    def all_idle(state: State) -> bool:
-        return all(_status(g[2]) == 0 for g in state)
+    #: Where a code's frame begins: the reduced models keep wider statuses
+    #: (:mod:`verifier.models.camera_sweep`).
+    frame_shift = FRAME_SHIFT
+
+    def all_idle(self, state: State) -> bool:
+        return all(g[2] & ((1 << self.frame_shift) - 1) == 0 for g in state)
 
     def gathered(self, state: State) -> bool:
         return len(vertices(state)) == 1 and self.all_idle(state)
@@ -149,8 +152,8 @@ class CameraModel(AsyncModel):
         robot counts as idle), for the checks it shares."""
         out = []
         for c, h, code, k in state:
-            s = _status(code)
-            out.append((c, h, 8 * (code >> FRAME_SHIFT) + (s & 7 if s & PENDING else IDLE), k))
+            s = code & ((1 << self.frame_shift) - 1)
+            out.append((c, h, 8 * (code >> self.frame_shift) + (s & 7 if s & PENDING else IDLE), k))
         return tuple(out)
 
     def moves(self, state: State) -> list[int]:
@@ -162,7 +165,7 @@ class CameraModel(AsyncModel):
         return CameraContext(plain, super().moves(plain), self.local(state), bounds_of(state), state)
 
     def local(self, state: State):
-        return SsyncModel.local(self, tuple((c, h, code >> FRAME_SHIFT, k) for c, h, code, k in state))
+        return SsyncModel.local(self, tuple((c, h, code >> self.frame_shift, k) for c, h, code, k in state))
 
     def unread(self, code: int) -> list[int]:
         """The global directions a robot with ``code`` may read next."""
@@ -217,7 +220,7 @@ class CameraModel(AsyncModel):
 
     def initial_states(self, n: int, multiplicity: bool = False) -> list[State]:
         return list(dict.fromkeys(
-            canonical_state([(c, h, f << FRAME_SHIFT, k) for c, h, f, k in state])[0]
+            canonical_state([(c, h, f << self.frame_shift, k) for c, h, f, k in state])[0]
             for state in SsyncModel.initial_states(self, n, multiplicity)))
 
     # -------------------------------------------------------------- traces

@@ -72,18 +72,17 @@ from ..traces.document import CameraSwarm
 from ..world.configuration import State, apply, vertices
 from ..world.grid import DIRECTIONS, OFFSETS, STAY, view_at
 from ..world.rules import RuleTable
-from .camera import FRAME_SHIFT, FULL, PENDING, CameraModel
+from .camera import FULL, PENDING, CameraModel
 
-__all__ = ["IntervalModel", "LOOKING"]
+__all__ = ["IntervalModel", "LOOKING", "changed_mask"]
 
 #: The status bit of a looking robot; the low six bits are the cells changed since its Look began.
 LOOKING = 1 << 11
 
-_STATUS = (1 << FRAME_SHIFT) - 1
 _DIRECTION_OF = {OFFSETS[d]: d for d in DIRECTIONS}
 
 
-def _changed(c: int, h: int, cells) -> int:
+def changed_mask(c: int, h: int, cells) -> int:
     """The mask of ``cells`` among the six neighbours of ``(c, h)``."""
     mask = 0
     for x, y in cells:
@@ -97,14 +96,15 @@ class _Robots:
     """Labelled robots of the reduced model: position, frame and status each (a trace's
     and the fairness search's view of a state)."""
 
-    def __init__(self, positions, frames, status):
+    def __init__(self, positions, frames, status, shift: int):
         self.positions, self.frames, self.status = list(positions), list(frames), list(status)
+        self.shift = shift
 
     def copy(self) -> "_Robots":
-        return _Robots(self.positions, self.frames, self.status)
+        return _Robots(self.positions, self.frames, self.status, self.shift)
 
     def coded(self):
-        return [(c, h, f << FRAME_SHIFT | s, 1) for (c, h), f, s in zip(self.positions, self.frames, self.status)]
+        return [(c, h, f << self.shift | s, 1) for (c, h), f, s in zip(self.positions, self.frames, self.status)]
 
 
 class IntervalModel(CameraModel):
@@ -115,14 +115,39 @@ class IntervalModel(CameraModel):
     table, agreement, symmetry : as :class:`verifier.models.camera.CameraModel`
     """
 
-    def __init__(self, table: RuleTable, agreement: str = "one-axis", symmetry: bool = True):
-        super().__init__(table, agreement, symmetry, "interval")
+    def __init__(self, table: RuleTable, agreement: str = "one-axis", symmetry: bool = True,
+                 look: str = "interval"):
+        super().__init__(table, agreement, symmetry, look)
         self._outcomes: dict = {}
 
-    def outcomes(self, frame: int, here: int, changed: int) -> tuple:
-        """The distinct moves a Look can end with, each with the first view (in numeric
-        order) of the product that gives it: ``here`` is the global view now, ``changed``
-        the cells that may hold either value."""
+    def look_begins(self, frame: int, here: int) -> int:
+        """The status of a robot of ``frame`` that begins a Look seeing ``here`` (global
+        view): no cell changed yet."""
+        return LOOKING
+
+    def look_sees(self, frame: int, status: int, c: int, h: int, cells, occupied) -> int:
+        """A looking robot's status after a Move changed the occupancy of ``cells``
+        (``occupied`` after it): it marks those of its neighbours."""
+        return status | changed_mask(c, h, cells)
+
+    def place_reads(self, frame: int, vertex, occupied, witness) -> list:
+        """The naive reads of a Look of the robot on ``vertex`` that ends with the view
+        ``witness`` (:meth:`outcomes`'), given ``occupied[u]``, the configuration at each
+        instant ``u`` of the Look: each cell at the first instant that holds its value.
+        Returns ``(u, global direction)`` pairs in the order read."""
+        c, h = vertex
+        reads = []
+        for d in DIRECTIONS:
+            cell = (c + OFFSETS[d][0], h + OFFSETS[d][1])
+            want = bool(witness >> d & 1)
+            reads.append((next(u for u, seen in enumerate(occupied) if (cell in seen) == want), d))
+        return sorted(reads)
+
+    def outcomes(self, frame: int, here: int, status: int) -> tuple:
+        """The distinct moves a Look can end with, each with a witness: the first view
+        (in numeric order) of the product that gives it; ``here`` is the global view now,
+        ``status`` the robot's (its low bits the cells that may hold either value)."""
+        changed = status & FULL
         key = (frame, here, changed)
         found = self._outcomes.get(key)
         if found is None:
@@ -140,11 +165,12 @@ class IntervalModel(CameraModel):
     def after(self, state: State, moves, action):
         kind, i = action[0], action[1]
         c, h, code, k = state[i]
-        frame = code >> FRAME_SHIFT << FRAME_SHIFT
+        shift = self.frame_shift
+        frame = code >> shift << shift
         out = [g for j, g in enumerate(state) if j != i]
         out.append((c, h, code, k - 1))
         if kind == "begin":
-            out.append((c, h, frame | LOOKING, 1))
+            out.append((c, h, frame | self.look_begins(code >> shift, view_at((c, h), vertices(state))), 1))
         elif kind == "end":
             out.append((c, h, frame | (0 if action[2] == STAY else PENDING | action[2]), 1))
         else:
@@ -152,8 +178,9 @@ class IntervalModel(CameraModel):
             target = (c + dc, h + dh)
             cells = ([] if k > 1 or any(g[0] == c and g[1] == h for g in out[:-1]) else [(c, h)]) \
                 + ([] if target in vertices(state) else [target])
-            out = [(x, y, cd | _changed(x, y, cells), m) if cd & LOOKING else (x, y, cd, m)
-                   for x, y, cd, m in out]
+            now = {(x, y) for x, y, _, m in out if m} | {target}
+            out = [(x, y, cd >> shift << shift | self.look_sees(cd >> shift, cd & ((1 << shift) - 1), x, y, cells, now), m)
+                   if cd & LOOKING else (x, y, cd, m) for x, y, cd, m in out]
             out.append((*target, frame, 1))
         return out
 
@@ -161,12 +188,13 @@ class IntervalModel(CameraModel):
         """Every event, in a fixed order: per group, its Move, each distinct end of its
         Look, or the beginning of one."""
         occupied = vertices(state)
+        shift = self.frame_shift
         for i, (c, h, code, _) in enumerate(state):
-            s = code & _STATUS
+            s = code & ((1 << shift) - 1)
             if s & PENDING:
                 yield ("move", i)
             elif s & LOOKING:
-                for move, _ in self.outcomes(code >> FRAME_SHIFT, view_at((c, h), occupied), s & FULL):
+                for move, _ in self.outcomes(code >> shift, view_at((c, h), occupied), s):
                     yield ("end", i, move)
             else:
                 yield ("begin", i)
@@ -174,25 +202,26 @@ class IntervalModel(CameraModel):
     # -------------------------------------------------------------- traces
     def _event(self, robots: _Robots, action, r: int):
         """Robot ``r`` takes ``action`` (the graph's, with group indices); returns the
-        labelled event: ``("begin", r)``, ``("end", r, view)`` or ``("move", r)``."""
+        labelled event: ``("begin", r)``, ``("end", r, move, witness)`` or ``("move", r)``."""
         kind = action[0]
         c, h = robots.positions[r]
         if kind == "begin":
-            robots.status[r] = LOOKING
+            robots.status[r] = self.look_begins(robots.frames[r], view_at((c, h), set(robots.positions)))
             return ("begin", r)
         if kind == "end":
             here = view_at((c, h), set(robots.positions))
-            view = dict(self.outcomes(robots.frames[r], here, robots.status[r] & FULL))[action[2]]
+            witness = dict(self.outcomes(robots.frames[r], here, robots.status[r]))[action[2]]
             robots.status[r] = 0 if action[2] == STAY else PENDING | action[2]
-            return ("end", r, view)
+            return ("end", r, action[2], witness)
         dc, dh = OFFSETS[robots.status[r] & 7]
         target = (c + dc, h + dh)
         others = robots.positions[:r] + robots.positions[r + 1:]
         cells = ([] if (c, h) in others else [(c, h)]) + ([] if target in others else [target])
         robots.positions[r], robots.status[r] = target, 0
+        now = set(robots.positions)
         for q, (x, y) in enumerate(robots.positions):
             if robots.status[q] & LOOKING:
-                robots.status[q] |= _changed(x, y, cells)
+                robots.status[q] = self.look_sees(robots.frames[q], robots.status[q], x, y, cells, now)
         return ("move", r)
 
     def _robot_of(self, robots: _Robots, state: State, i: int) -> int:
@@ -210,8 +239,8 @@ class IntervalModel(CameraModel):
         it. ``final_action`` is an edge's action or ``("look", group)``: a Look of the
         present configuration, begun and ended at once. :meth:`trace_events` turns the
         events into the naive model's."""
-        start = CameraSwarm.of_state(graph.states[path[0][0]], FRAME_SHIFT)
-        robots = _Robots(start.positions, start.frames, [0] * len(start.positions))
+        start = CameraSwarm.of_state(graph.states[path[0][0]], self.frame_shift)
+        robots = _Robots(start.positions, start.frames, [0] * len(start.positions), self.frame_shift)
         actions = [label[0] for _, label in path[1:]]
         if final_action and final_action[0] == "look":
             states = [graph.states[p] for p, _ in path]
@@ -219,7 +248,7 @@ class IntervalModel(CameraModel):
             r = self._robot_of(robots, states[-1], final_action[1])
             here = view_at(robots.positions[r], set(robots.positions))
             move = self.global_move[robots.frames[r]][here]
-            events.append(self._event(robots, ("begin",), r))
+            events.append(self._event(robots, ("begin", None), r))
             events.append(self._event(robots, ("end", None, move), r))
             return start, events, robots
         if final_action:
@@ -247,12 +276,9 @@ class IntervalModel(CameraModel):
                 begun[r] = t + 1
             elif kind == "end":
                 b = begun.pop(r)
-                c, h = positions[r]
-                for d in DIRECTIONS:
-                    cell = (c + OFFSETS[d][0], h + OFFSETS[d][1])
-                    want = bool(event[2] >> d & 1)
-                    reads[next(u for u in range(b, t + 1) if (cell in occupied[u]) == want)].append((r, d))
-                pending[r] = self.global_move[start.frames[r]][event[2]]
+                for u, d in self.place_reads(start.frames[r], positions[r], occupied[b:t + 1], event[3]):
+                    reads[b + u].append((r, d))
+                pending[r] = event[2]
             else:
                 dc, dh = OFFSETS[pending.pop(r)]
                 positions[r] = (positions[r][0] + dc, positions[r][1] + dh)
@@ -272,6 +298,11 @@ class IntervalModel(CameraModel):
         """A cycle inside the component ``members`` along which every robot completes a
         cycle (an ``end`` with ``stay``, or a Move) and some robot moves, as
         :meth:`CameraModel.fair_cycle`, over the labelled robots ``swarm``."""
+        # Begin and end alone cycle (a robot Looking over and over): a component with no
+        # Move inside has no fair cycle, and most components are such.
+        if not any(self.canonical(self.after(state, None, ("move", i)))[0] in members
+                   for state in members for i, g in enumerate(state) if g[2] & PENDING):
+            return None
         n = len(swarm.positions)
         full = (1 << n + 1) - 1
 
@@ -294,7 +325,7 @@ class IntervalModel(CameraModel):
                     choices = [("move", None)]
                 elif s & LOOKING:
                     here = view_at(robots.positions[r], occupied)
-                    choices = [("end", None, move) for move, _ in self.outcomes(robots.frames[r], here, s & FULL)]
+                    choices = [("end", None, move) for move, _ in self.outcomes(robots.frames[r], here, s)]
                 else:
                     choices = [("begin", None)]
                 for action in choices:

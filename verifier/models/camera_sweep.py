@@ -1,228 +1,159 @@
-"""``--look sweep:ORDER`` reduced (docs/spec.md §5): a partial reading is kept only as far
-as it can still change the Look's outcome.
+"""``--look sweep:ORDER`` reduced (docs/spec.md §5): a Look keeps every reading it could
+have made so far, up to what the rest of the sweep can still change.
 
-Under a sweep every robot reads its six cells in a fixed order, so after ``k`` reads the
-rest of its Look reads a fixed list of cells, and its outcome is a function of the
-values those cells will show: the *residual* of the values read so far,
-``rest -> table move``. Two readings with the same ``k`` and the same residual behave
-alike forever: the same reads follow, and each ends the Look with the same move on the
-same values. So the state keeps, per reading robot, ``k`` and one fixed reading with its residual
-(the first in the order of :meth:`SweepModel._reductions`; :meth:`SweepModel.reading_code`);
-this is an exact bisimulation of the naive model
-(:class:`verifier.models.camera.CameraModel`), robot by robot.
+Under a sweep every robot reads its six cells in a fixed order (in its frame, so in a
+fixed order of global directions per frame). A naive Look (:class:`verifier.models.camera.CameraModel`)
+is one chain of reads at chosen instants. Two facts make a smaller model:
 
-When the residual is constant (the Look's move is decided, e.g. Algorithm 1 stays
-whatever else it sees once it has seen a robot at N), the remaining reads only take
-time: the robot is *decided* (``DECIDED | move``) and ends its Look with one ``end``
-event, for the naive model's remaining reads at one instant. The naive robot is
-reading until its last read and the decided one until its ``end``, so idle, looking and
-recorded-move robots, gathered, deadlock, completing a cycle and livelock (the naive
-model's definitions) are unchanged; the reads skipped are events that change neither
-the configuration nor any robot's class, so every naive execution is one of this model
-with those reads left out, and every execution here is a naive one with them put back
-(the ``end``'s reads at its instant). Deadlocks, gathered states, Moves with their
-configurations, P2's and P5's reachable extremes and gathering points, and fair cycles
-(each turn completes the same cycles and has the same Moves) are therefore the same.
+- *Residuals.* After ``k`` reads the outcome is a function of the values the remaining
+  cells will show, the *residual* of the values read. Readings with the same ``k`` and
+  residual behave alike forever, so they are one *class*; a class whose residual is
+  constant is *decided* (its move is known, e.g. Algorithm 1 stays once it has seen a
+  robot at N), and the decided classes of one move are one class.
+- *Reads are invisible.* A read changes neither the configuration nor any robot's class
+  (idle, looking, recorded move). So, as for ``interval``
+  (:mod:`verifier.models.camera_interval`, whose events and argument this model
+  shares), a looking robot keeps the *set* of classes its Look can have reached by now:
+  begun with the chain of reads of the configuration it begins in, and after every Move
+  closed again under reading the new configuration. A Look ends (``end``) with any
+  decided move in the set.
 
-Events are ``("read", group)`` (the next cell of the robot's sweep, in the
-configuration now), ``("end", group)`` (a decided robot) and ``("move", group)``. A
-trace is the naive model's: :meth:`SweepModel.trace_events` replays the labelled
-events on a :class:`verifier.traces.document.CameraSwarm` (an ``end`` reads what is
-left), and a lasso is unrolled one turn, after which every robot's reading comes from
-inside a turn and the turn repeats exactly.
+The state's looking status is ``LOOKING | set << 13`` (a bit per class, numbered per
+frame by :meth:`SweepModel._automaton`); the frame sits above, at ``frame_shift``.
+
+Why the verdicts are the naive model's: rules 1-3 of
+:mod:`verifier.models.camera_interval` hold word for word with "the product" read as
+"the set". (1) A naive Look, begun at its first read and ended at its last, is a chain of
+reads each made in the configuration of its instant, so its class is in the set at its
+end. (2) A decided move in the set at ``end`` was reached by a chain of reads at instants
+of the Look (each class added to the set at a Move was read in the configuration after
+it), and the decided class's remaining reads can be made at the ``end``'s instant, in
+the configuration then: :meth:`SweepModel.place_reads` finds such a chain of naive
+reads, the earliest. The naive Look lies inside this one, so configurations, Moves,
+all-idle states, and (3) fair cycles, unrolled, are the same, with the same argument
+about gathered states.
 """
 
 from __future__ import annotations
 
-from ..properties.livelock import ProductNodes, cycle_through_boundary
-from ..traces.document import CameraSwarm
-from ..world.configuration import State, apply, vertices
-from ..world.grid import OFFSETS, STAY
+from ..world.grid import OFFSETS, view_at
 from ..world.rules import RuleTable
-from .camera import FRAME_SHIFT, PENDING, CameraModel
+from .camera_interval import LOOKING, IntervalModel, changed_mask
 
-__all__ = ["SweepModel", "DECIDED"]
+__all__ = ["SweepModel", "SET_SHIFT"]
 
-#: The status bit of a robot whose Look's move is decided; the low three bits are the move.
-DECIDED = 1 << 11
+#: Where a looking status's set of classes begins (below: LOOKING, PENDING, a move).
+SET_SHIFT = 13
+#: Class numbers: a decided class is its move (0-6), the undecided ones follow.
+_FIRST_UNDECIDED = 7
 
-_STATUS = (1 << FRAME_SHIFT) - 1
 
-
-class SweepModel(CameraModel):
-    """ASYNC with ``--look sweep:ORDER``, readings up to their residual (module docstring).
+class SweepModel(IntervalModel):
+    """ASYNC with ``--look sweep:ORDER``, Looks kept as sets of reading classes (module docstring).
 
     Parameters
     ----------
-    table, agreement, symmetry, look : as :class:`verifier.models.camera.CameraModel`
-        (``look`` a ``sweep:ORDER``).
+    table, agreement, symmetry : as :class:`verifier.models.camera.CameraModel`
+    look : str
+        A ``sweep:ORDER`` (:func:`verifier.models.camera.parse_look`'s spelling).
     """
+
+    #: 7 decided and at most 63 undecided classes (1 + 2 + ... + 32 readings) per frame.
+    frame_shift = SET_SHIFT + 80
 
     def __init__(self, table: RuleTable, agreement: str = "one-axis", symmetry: bool = True,
                  look: str = "sweep:N,NE,SE,S,SW,NW"):
         super().__init__(table, agreement, symmetry, look)
         if self.global_order is None:
             raise ValueError(f"{look!r} is not a sweep")
-        # _reduced[frame][k][values]: the status of a robot of ``frame`` that has read
-        # its first k cells with ``values`` (global directions), 0 < k < 6.
-        self._reduced = [self._reductions(frame) for frame in range(len(self.global_order))]
+        self._automata = [self._automaton(frame) for frame in range(len(self.global_order))]
+        self._closures: dict = {}
 
-    def _reductions(self, frame: int) -> list[dict]:
-        order = self.global_order[frame]
-        moves = self.global_move[frame]
-        out: list[dict] = [{}]
-        for k in range(1, 6):
-            by_residual: dict = {}
-            table: dict = {}
-            for bits in range(1 << k):  # a fixed order: the first reading with a residual stands for it
-                values = sum(1 << order[j] for j in range(k) if bits >> j & 1)
-                residual = tuple(moves[values | sum(1 << order[k + j] for j in range(6 - k) if rest >> j & 1)]
-                                 for rest in range(1 << 6 - k))
-                if len(set(residual)) == 1:
-                    table[values] = DECIDED | residual[0]
-                else:
-                    table[values] = by_residual.setdefault(residual, k << 6 | values)
-            out.append(table)
-        return out
+    def _automaton(self, frame: int):
+        """The classes of one frame's readings: the root class, and per undecided class
+        the global direction it reads next and the class after reading 0 or 1 there."""
+        order, moves = self.global_order[frame], self.global_move[frame]
+        ids: dict = {}
+        readings: list = []
 
-    def reading_code(self, frame: int, k: int, values: int) -> int:
-        """The status of a robot of ``frame`` after its ``k``-th read (values read so far in
-        global directions): decided, the smallest reading with its residual, or, after the
-        sixth, idle or the recorded move."""
-        if k == 6:
-            move = self.global_move[frame][values]
-            return 0 if move == STAY else PENDING | move
-        return self._reduced[frame][k][values]
+        def identify(k: int, values: int) -> int:
+            residual = tuple(moves[values | sum(1 << order[k + j] for j in range(6 - k) if rest >> j & 1)]
+                             for rest in range(1 << 6 - k))
+            if len(set(residual)) == 1:
+                return residual[0]
+            key = (k, residual)
+            if key not in ids:
+                ids[key] = _FIRST_UNDECIDED + len(readings)
+                readings.append((k, values))
+            return ids[key]
 
-    def after(self, state: State, moves, action):
-        kind, i = action
-        c, h, code, k = state[i]
-        frame = code >> FRAME_SHIFT
-        s = code & _STATUS
-        out = [g for j, g in enumerate(state) if j != i]
-        out.append((c, h, code, k - 1))
-        if kind == "move":
-            dc, dh = OFFSETS[s & 7]
-            out.append((c + dc, h + dh, frame << FRAME_SHIFT, 1))
-        elif kind == "end":
-            move = s & 7
-            out.append((c, h, frame << FRAME_SHIFT | (0 if move == STAY else PENDING | move), 1))
-        else:
-            read = s >> 6
-            d = self.global_order[frame][read]
-            dc, dh = OFFSETS[d]
-            values = (s & 63) | ((c + dc, h + dh) in vertices(state)) << d
-            out.append((c, h, frame << FRAME_SHIFT | self.reading_code(frame, read + 1, values), 1))
-        return out
+        root = identify(0, 0)
+        cell, step = {}, {}
+        i = 0
+        while i < len(readings):  # breadth first, so the numbering is fixed
+            k, values = readings[i]
+            x = _FIRST_UNDECIDED + i
+            cell[x] = order[k]
+            step[x] = (identify(k + 1, values), identify(k + 1, values | 1 << order[k]))
+            i += 1
+        return root, cell, step
 
-    def actions(self, state: State):
-        """Every event, in a fixed order: per group, its Move, its ``end`` or its next read."""
-        for i, (_, _, code, _) in enumerate(state):
-            s = code & _STATUS
-            yield ("move" if s & PENDING else "end" if s & DECIDED else "read", i)
-
-    # -------------------------------------------------------------- traces
-    def code_of(self, swarm: CameraSwarm, r: int) -> int:
-        """Robot ``r``'s code in this model's encoding, from its naive reading."""
-        f = swarm.frames[r]
-        if swarm.pending[r] is not None:
-            return f << FRAME_SHIFT | PENDING | swarm.pending[r]
-        if not swarm.read[r]:
-            return f << FRAME_SHIFT
-        return f << FRAME_SHIFT | self.reading_code(f, bin(swarm.read[r]).count("1"), swarm.values[r])
-
-    def _coded(self, swarm: CameraSwarm):
-        return [(c, h, self.code_of(swarm, r), 1) for r, (c, h) in enumerate(swarm.positions)]
-
-    def naive(self, swarm: CameraSwarm, kind: str, r: int) -> list:
-        """Perform the labelled event ``(kind, r)`` on the naive robots ``swarm``; returns
-        its naive events (an ``end`` reads every cell left, at once)."""
-        if kind == "move":
-            swarm.event(self.table, "move", r)
-            return [("move", r)]
-        events = []
-        while True:
-            d = self.global_order[swarm.frames[r]][bin(swarm.read[r]).count("1")]
-            _, move = swarm.event(self.table, "read", r, d)
-            events.append(("read", r, d))
-            if kind == "read" or move is not None:
-                return events
-
-    def _robot_of(self, swarm, state, i):
-        canonical, transform = self.canonical(self._coded(swarm))
-        if canonical != state:
-            raise AssertionError("trace construction left the explored graph")
-        c, h, code, _ = state[i]
-        vertex = apply(transform, c, h)
-        return next(r for r in range(len(swarm.positions))
-                    if swarm.positions[r] == vertex and self.code_of(swarm, r) == code)
-
-    def label_path(self, graph, path, final_action=None):
-        """A path of the stored graph as labelled events ``(kind, robot)``, the labelled
-        robots of its first state and after it (naive :class:`CameraSwarm`\\ s).
-        ``final_action`` is an edge's action or ``("look", group)``: the whole Look of
-        an idle robot (an ``end`` from idle). :meth:`trace_events` gives the naive events."""
-        start = CameraSwarm.of_state(graph.states[path[0][0]], FRAME_SHIFT)
-        swarm = start.copy()
-        actions = [label[0] for _, label in path[1:]] + ([final_action] if final_action else [])
-        states = [graph.states[p] for p, _ in path]
-        events = []
-        for k, (kind, i) in enumerate(actions):
-            r = self._robot_of(swarm, states[k], i)
-            kind = "end" if kind == "look" else kind
-            self.naive(swarm, kind, r)
-            events.append((kind, r))
-        return start, events, swarm
-
-    def trace_events(self, start: CameraSwarm, events, loop_back_to=None):
-        """The naive events of the labelled ``events`` from ``start``; a lasso
-        (``loop_back_to``) is unrolled one turn and loops back to the second (module
-        docstring)."""
-        cycle = [] if loop_back_to is None else list(events[loop_back_to:])
-        swarm = start.copy()
-        out, marks = [], []
-        for kind, r in list(events) + cycle:
-            marks.append(len(out))
-            out += self.naive(swarm, kind, r)
-        return out, None if loop_back_to is None else marks[loop_back_to + len(cycle)]
-
-    # -------------------------------------------------------------- fairness
-    def fair_cycle(self, members, swarm: CameraSwarm, max_nodes: int = 2_000_000):
-        """A cycle inside the component ``members`` along which every robot completes a
-        cycle (the read or ``end`` that ends a Look with ``stay``, or a Move) and some
-        robot moves, as :meth:`CameraModel.fair_cycle`, over naive labelled robots
-        keyed by this model's codes."""
-        n = len(swarm.positions)
-        full = (1 << n + 1) - 1
-
-        def key(robots, done):
-            h0, c0 = min((h, c) for c, h in robots.positions)
-            return (tuple((c - c0, h - h0) for c, h in robots.positions),
-                    tuple(self.code_of(robots, r) for r in range(n)), done)
-
-        nodes = ProductNodes(max_nodes)
-        nodes.add(key(swarm, 0), (swarm.copy(), 0))
-        edges: list = []
-        head = 0
-        while head < len(nodes.items):
-            robots, done = nodes.items[head]
-            head += 1
-            out = []
-            for r in range(n):
-                s = self.code_of(robots, r) & _STATUS
-                kind = "move" if s & PENDING else "end" if s & DECIDED else "read"
-                nxt = robots.copy()
-                self.naive(nxt, kind, r)
-                if self.canonical(self._coded(nxt))[0] not in members:
-                    continue
-                ended = kind != "move" and not nxt.read[r]
-                completes = kind == "move" or (ended and nxt.pending[r] is None)
-                acc = done | ((1 << r) if completes else 0) | ((1 << n) if kind == "move" else 0)
-                boundary = acc == full
-                j = nodes.add(key(nxt, 0 if boundary else acc), (nxt, 0 if boundary else acc))
-                out.append((j, ((kind, r),), boundary))
-            edges.append(out)
-        found = cycle_through_boundary(edges)
+    def closure(self, frame: int, classes: int, here: int) -> int:
+        """``classes`` (a bit per class) with every class reachable from them by reading
+        the configuration whose global view is ``here``."""
+        key = (frame, classes, here)
+        found = self._closures.get(key)
         if found is None:
-            return None
-        return tuple([event for events in part for event in events] for part in found)
+            _, cell, step = self._automata[frame]
+            found, todo = classes, [x for x in range(classes.bit_length()) if classes >> x & 1]
+            while todo:
+                x = todo.pop()
+                if x >= _FIRST_UNDECIDED:
+                    y = step[x][here >> cell[x] & 1]
+                    if not found >> y & 1:
+                        found |= 1 << y
+                        todo.append(y)
+            self._closures[key] = found
+        return found
+
+    def look_begins(self, frame: int, here: int) -> int:
+        return LOOKING | self.closure(frame, 1 << self._automata[frame][0], here) << SET_SHIFT
+
+    def look_sees(self, frame: int, status: int, c: int, h: int, cells, occupied) -> int:
+        if not changed_mask(c, h, cells):
+            return status
+        return LOOKING | self.closure(frame, status >> SET_SHIFT, view_at((c, h), occupied)) << SET_SHIFT
+
+    def outcomes(self, frame: int, here: int, status: int) -> tuple:
+        """The decided moves in the set, each its own witness (:meth:`place_reads` finds the reads)."""
+        classes = status >> SET_SHIFT
+        return tuple((m, m) for m in range(_FIRST_UNDECIDED) if classes >> m & 1)
+
+    def place_reads(self, frame: int, vertex, occupied, witness) -> list:
+        """The naive reads of a Look of the robot on ``vertex`` that ends with the move
+        ``witness``, given ``occupied[u]`` at each instant ``u`` of the Look: a chain of
+        reads in the sweep's order, each as early as possible (a breadth-first search
+        over the naive readings, instant by instant), ending with the smallest reading
+        that gives the move. Returns ``(u, global direction)`` pairs in the order read."""
+        order, moves = self.global_order[frame], self.global_move[frame]
+        c, h = vertex
+        parent = {(0, 0): None}
+        for u, seen in enumerate(occupied):
+            todo = sorted(parent)
+            while todo:
+                k, values = todo.pop(0)
+                if k == 6:
+                    continue
+                d = order[k]
+                there = (c + OFFSETS[d][0], h + OFFSETS[d][1]) in seen
+                nxt = (k + 1, values | there << d)
+                if nxt not in parent:
+                    parent[nxt] = ((k, values), u, d)
+                    todo.append(nxt)
+        end = min(v for k, v in parent if k == 6 and moves[v] == witness)
+        reads, node = [], (6, end)
+        while parent[node] is not None:
+            node, u, d = parent[node]
+            reads.append((u, d))
+        return reads[::-1]
+
