@@ -119,12 +119,16 @@ def test_animated_without_svg_is_an_error(capsys):
     assert (code, out) == (2, "") and err.count("\n") == 1 and "--svg" in err
 
 
-def test_prove_offers_only_the_schedulers_it_accepts(capsys):
-    make_parser, _ = subcommand("prove")
-    scheduler = next(a for a in make_parser()._actions if a.dest == "scheduler")
-    assert scheduler.choices == ("ssync", "fsync")
-    code, out, err = _cli(capsys, "prove", "--scheduler", "async")
-    assert (code, out) == (2, "") and "invalid choice: 'async'" in err and err.count("\n") == 1
+@pytest.mark.parametrize("look", [(), ("--look", "interval"), ("--look", "sweep:N,NE,SE,S,SW,NW")])
+def test_prove_refuses_async_with_the_reason_whatever_the_look(capsys, look):
+    code, out, err = _cli(capsys, "prove", "--scheduler", "async", *look)
+    assert (code, out) == (2, "") and err.count("\n") == 1
+    assert "no cutoff arguments under async" in err and "composite view" in err and "stale view" in err
+
+
+def test_prove_look_needs_async(capsys):
+    code, out, err = _cli(capsys, "prove", "--look", "interval")
+    assert (code, out) == (2, "") and "needs --scheduler async" in err and err.count("\n") == 1
 
 
 # ---------------------------------------------------------------- malformed arguments

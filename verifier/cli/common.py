@@ -199,7 +199,8 @@ def robots_of(prog: str, text: str) -> list[tuple[int, int]]:
     return robots
 
 
-def _look(text: str) -> str:
+def look_type(text: str) -> str:
+    """``--look``'s argparse type: the canonical spelling (:func:`verifier.models.camera.parse_look`)."""
     try:
         return parse_look(text)
     except ValueError as exc:
@@ -224,7 +225,7 @@ def model_options(p, properties_help: str, engine_help: str, algorithm: bool = T
                    help=properties_help)
     p.add_argument("--engine", default=engines[0], choices=engines, help=engine_help)
     if look:
-        p.add_argument("--look", type=_look, default="atomic", metavar="atomic|interval|sweep:ORDER",
+        p.add_argument("--look", type=look_type, default="atomic", metavar="atomic|interval|sweep:ORDER",
                        help="with --scheduler async, how a robot Looks (docs/spec.md §5): atomic (one "
                             "instant), interval (six reads in any order, others acting in between) or "
                             "sweep:ORDER (six reads in ORDER of the robot's own frame, a mirrored robot "

@@ -11,6 +11,7 @@ from .common import (
     agreement_option,
     algorithm_option,
     check_report_folder,
+    look_type,
     publish,
     report_options,
     scheduler_option,
@@ -27,6 +28,8 @@ def cmd_prove(args) -> int:
     check_report_folder(args, "prove")
     if args.certificate:
         check_certificate_path(args.certificate)
+    if args.look != "atomic" and args.scheduler != "async":
+        raise InputError(f"verify prove: --look {args.look} needs --scheduler async")
     proof = prove(args.algorithm, scheduler=args.scheduler, agreement=args.agreement,
                   multiplicity=args.multiplicity)
     if args.certificate:
@@ -43,8 +46,11 @@ def prove_parser() -> Parser:
                 "by chains of them, each with its premises (exit 1 if a patch is a counterexample, 0 "
                 "otherwise: read each status).")
     algorithm_option(p)
-    # Not async: a robot may move on a stale view, so no violation is local (verifier.prove refuses it).
-    scheduler_option(p, ("ssync", "fsync"))
+    # async and --look are offered only to be refused with the reason (verifier.prove): a robot may
+    # move on a stale view, or on a composite view no configuration held, so no violation is local.
+    scheduler_option(p)
+    p.add_argument("--look", type=look_type, default="atomic", metavar="atomic|interval|sweep:ORDER",
+                   help="ASYNC's Look model; no Look has a cutoff argument (verify prove refuses async)")
     agreement_option(p)
     p.add_argument("--multiplicity", action="store_true",
                    help="patches with several robots on a vertex are initial configurations too")
