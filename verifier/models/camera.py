@@ -23,8 +23,11 @@ move is recorded and performed by a later Move event, as under atomic ASYNC.
   is then an initial configuration. A sweep and its mirror image give the same model
   under ``one-axis`` (the adversary assigns both chiralities).
 
-No reduction: every read is an event of the explored graph (the naive model), so a
-trace is the graph's path. A robot's partial reading is part of the state: a group is
+This is the *naive* model: every read is an event of the explored graph, so a trace is
+the graph's path. ``verify`` explores the reductions instead
+(:mod:`verifier.models.camera_interval`, :mod:`verifier.models.camera_sweep`, whose
+verdicts and traces are this model's: docs/spec.md §5), and ``tests/test_camera_reduced.py``
+checks them against this one. A robot's partial reading is part of the state: a group is
 ``(c, h, code, count)`` with ``code = frame << 13 | status``, ``status`` 0 (idle),
 ``1 << 12 | move`` (a recorded move) or ``read << 6 | values`` (reading: the global
 directions read so far and the values read there, ``0 < read < 63``). States are kept
