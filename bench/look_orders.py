@@ -1,6 +1,6 @@
 """Which fixed sweep orders keep Algorithm 1's properties under ASYNC (issue #25).
 
-    python bench/look_orders.py --max-robots N [--out FILE.jsonl] [--only FILE.jsonl] [--limit K]
+    python bench/look_orders.py --max-robots N [--out FILE.jsonl] [--only FILE.jsonl] [--stride S] [--limit K]
 
 Every order of the six cells up to mirror: 720 orders, 360 classes, since an order and
 its mirror image give the same model under one-axis agreement (docs/spec.md §5); the
@@ -9,8 +9,9 @@ checked as ``verify --scheduler async --look sweep:ORDER --max-robots N --proper
 P1,P2,P3,P5`` would (the reduced sweep model, verifier/models/camera_sweep.py), stopping
 at the first n with a violation. One JSON line per order goes to ``--out`` as it
 finishes (a rerun skips the orders already there, so a long sweep can be resumed);
-``--only`` restricts the orders to those that held in an earlier file, ``--limit`` to
-the first K. Prints one line per order and the summary: how many orders hold for every
+``--only`` restricts the orders to those that held in an earlier file; ``--stride S``
+takes the orders in the sequence 0, S, 2S, ... (mod 360: with S coprime to 360 every
+order once, and a prefix of it spread over all first cells), ``--limit`` the first K. Prints one line per order and the summary: how many orders hold for every
 n <= N, and the first violations of the rest.
 """
 
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
+import math
 import json
 import os
 import sys
@@ -71,9 +73,13 @@ def main(argv=None) -> int:
     p.add_argument("--max-robots", type=int, required=True)
     p.add_argument("--out", default=None, help="append one JSON line per order (and skip those already there)")
     p.add_argument("--only", default=None, help="only the orders that held in this earlier --out file")
+    p.add_argument("--stride", type=int, default=1, help="take the orders 0, S, 2S, ... (mod 360)")
     p.add_argument("--limit", type=int, default=None, help="only the first K orders")
     args = p.parse_args(argv)
-    looks = classes()
+    everything = classes()
+    if math.gcd(args.stride, len(everything)) != 1:
+        p.error(f"--stride must be coprime to {len(everything)}")
+    looks = [everything[i * args.stride % len(everything)] for i in range(len(everything))]
     if args.only:
         held = {r["look"] for r in read(args.only) if r["holds"]}
         looks = [look for look in looks if look in held]
