@@ -1,6 +1,6 @@
 """Which fixed sweep orders keep Algorithm 1's properties under ASYNC (issue #25).
 
-    python bench/look_orders.py --max-robots N [--out FILE.jsonl] [--only FILE.jsonl] [--stride S] [--limit K]
+    python bench/look_orders.py --max-robots N [--out FILE.jsonl] [--only FILE.jsonl] [--stride S] [--limit K] [--table]
 
 Every order of the six cells up to mirror: 720 orders, 360 classes, since an order and
 its mirror image give the same model under one-axis agreement (docs/spec.md §5); the
@@ -12,7 +12,8 @@ finishes (a rerun skips the orders already there, so a long sweep can be resumed
 ``--only`` restricts the orders to those that held in an earlier file; ``--stride S``
 takes the orders in the sequence 0, S, 2S, ... (mod 360: with S coprime to 360 every
 order once, and a prefix of it spread over all first cells), ``--limit`` the first K. Prints one line per order and the summary: how many orders hold for every
-n <= N, and the first violations of the rest.
+n <= N, and the first violations of the rest; ``--table`` a Markdown table of them,
+with whether each order reads NE before SE and NW before SW (docs/claims.md).
 """
 
 from __future__ import annotations
@@ -75,6 +76,7 @@ def main(argv=None) -> int:
     p.add_argument("--only", default=None, help="only the orders that held in this earlier --out file")
     p.add_argument("--stride", type=int, default=1, help="take the orders 0, S, 2S, ... (mod 360)")
     p.add_argument("--limit", type=int, default=None, help="only the first K orders")
+    p.add_argument("--table", action="store_true", help="also print a Markdown table of the orders checked")
     args = p.parse_args(argv)
     everything = classes()
     if math.gcd(args.stride, len(everything)) != 1:
@@ -98,7 +100,16 @@ def main(argv=None) -> int:
         if args.out:
             with open(args.out, "a") as f:
                 f.write(json.dumps(row) + "\n")
-    rows = [r for r in rows if r["look"] in set(looks)]
+    if not args.table:  # the table shows every order of the file (--limit 0: only the table)
+        rows = [r for r in rows if r["look"] in set(looks)]
+    if args.table:
+        print("| order (up to mirror) | reads NE before SE, NW before SW | result | states | seconds |")
+        print("|---|---|---|---|---|")
+        for r in rows:
+            names = r["look"][6:].split(",")
+            upper = names.index("NE") < names.index("SE") and names.index("NW") < names.index("SW")
+            result = "holds" if r["holds"] else f"{', '.join(r['violated'])} at n = {r['first_violation_n']}"
+            print(f"| `{r['look'][6:]}` | {'yes' if upper else 'no'} | {result} | {r['states']:,} | {r['seconds']} |")
     print(f"{sum(r['holds'] for r in rows)} of {len(rows)} orders (up to mirror) hold for every n <= {args.max_robots}; "
           f"first violations: {dict(Counter((r['first_violation_n'], ','.join(r['violated'])) for r in rows if not r['holds']))}")
     return 0
