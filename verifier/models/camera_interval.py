@@ -59,8 +59,14 @@ A trace is expanded to the naive events by rule 2 (:meth:`IntervalModel.trace_ev
 ``read`` events at concrete instants, the ``begin`` and ``end`` events dropped; a Look
 still in progress at a trace's end has no reads (its robot is idle in the naive trace),
 and a lasso is unrolled three turns and cut to its second, whose reads repeat.
-``tests/test_camera_interval.py`` checks the verdicts against the naive model on every
-start of n <= 3 (n = 4 with ``-m slow``) and replays every expanded trace.
+``tests/test_camera_reduced.py`` checks the verdicts, configurations, Moves and
+all-idle states against the naive model on every start of n <= 2 (the naive model does
+not finish n = 3) and replays expanded traces, a lasso among them.
+
+The events and the argument serve :mod:`verifier.models.camera_sweep` too, which
+overrides what a Look keeps (:meth:`IntervalModel.look_begins`, :meth:`IntervalModel.look_sees`),
+how it can end (:meth:`IntervalModel.outcomes`) and where its reads go
+(:meth:`IntervalModel.place_reads`).
 """
 
 from __future__ import annotations
@@ -113,6 +119,8 @@ class IntervalModel(CameraModel):
     Parameters
     ----------
     table, agreement, symmetry : as :class:`verifier.models.camera.CameraModel`
+    look : str
+        ``interval`` here; a subclass's sweep (:class:`verifier.models.camera_sweep.SweepModel`).
     """
 
     def __init__(self, table: RuleTable, agreement: str = "one-axis", symmetry: bool = True,
