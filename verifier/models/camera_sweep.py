@@ -31,7 +31,9 @@ it), and the decided class's remaining reads can be made at the ``end``'s instan
 the configuration then: :meth:`SweepModel.place_reads` finds such a chain of naive
 reads, the earliest. The naive Look lies inside this one, so configurations, Moves,
 all-idle states, and (3) fair cycles, unrolled, are the same, with the same argument
-about gathered states.
+about gathered states. ``tests/test_camera_reduced.py`` checks the verdicts,
+configurations, Moves and all-idle states against the naive model on every start of
+n <= 2, and of n = 3 with ``-m slow`` (two orders).
 """
 
 from __future__ import annotations
