@@ -37,7 +37,8 @@ def static_file(name: str) -> bytes:
 def draw_graph(sg: StateGraph, keys: list[str]) -> tuple[str, str]:
     """``/api/graph``'s picture: ``verify graph``'s SVG with every state's key on its group, laid
     out by Graphviz's ``dot`` when it is installed (else in columns by BFS depth), and which."""
-    return svg_text(sg, "auto", keys), "dot" if uses_dot("auto") else "levels"
+    layout = "dot" if uses_dot("auto") else "levels"
+    return svg_text(sg, layout, keys), layout
 
 
 class Handler(BaseHTTPRequestHandler):
@@ -85,7 +86,9 @@ class Handler(BaseHTTPRequestHandler):
 
     def _local_host(self) -> bool:
         host = self.headers.get("Host", "")
-        name, _, port = host.rpartition(":") if host.rpartition(":")[2].isdigit() else (host, "", "")
+        name, _, port = host.rpartition(":")
+        if not port.isdigit():
+            name, port = host, ""
         return name in ("127.0.0.1", "localhost") and port in ("", str(self.server.server_address[1]))
 
     def do_GET(self):

@@ -104,6 +104,12 @@ def _parts(model, g) -> tuple[int, int | None]:
     return f >> 3, None if f & 7 == IDLE else f & 7
 
 
+def _recorded_move(model, groups) -> bool:
+    """Whether some robot of ``groups`` has a recorded move (only under ASYNC): the state
+    graph and ASYNC's epochs and traces start from idle robots."""
+    return any(_parts(model, g)[1] is not None for g in groups)
+
+
 def _tidy(groups) -> list:
     """Groups merged by vertex and frame, in a fixed order (top row first, then left to right)."""
     return [(c, h, f, k) for (c, h, f), k in sorted(merge(groups).items(), key=lambda x: (-x[0][1], x[0][0], x[0][2]))]
@@ -343,7 +349,7 @@ def _witness(model, state, n: int, table_id: int, max_states: int) -> dict:
             rounds.append(list(range(n)))
             current = successors[0][1]
         worst = len(rounds)
-    elif any(_parts(model, g)[1] is not None for g in state):
+    elif _recorded_move(model, state):
         # A trace starts from idle robots (docs/spec.md §8), and ASYNC epochs are counted from
         # such a start: a state with a recorded move has no witness of its own.
         return {"note": "no worst case from here: a robot has a recorded move (!M), and ASYNC epochs"
@@ -429,14 +435,14 @@ def graph_json(model, groups, max_states: int, draw=None) -> dict:
         More than ``max_states`` states are reachable (``verify explore --max-states``), or
         an ASYNC start has a recorded move.
     """
-    if any(_parts(model, g)[1] is not None for g in groups):
+    if _recorded_move(model, groups):
         # verify graph's starts are idle, and so are the labelled robots its livelock search
         # and traces begin with (verifier.models.asynchronous.AsyncModel.label_path).
         raise InputError("graph: the start has a recorded move (!M); a state graph starts from idle robots")
     state = model.canonical(groups)[0]
-    robots = [(c, h) for c, h, _, k in groups for _ in range(k)]
+    robots = swarm_of_state(groups).positions
     try:
-        sg = graph_of(model, [state], robots, max_states)
+        sg = graph_of(model, [state], robots, max_states, every_frame=False)
     except SearchLimit:
         raise InputError(f"graph: more than {max_states} states are reachable from the start "
                          f"(verify explore --max-states raises the cap)") from None

@@ -101,6 +101,9 @@ class StateGraph:
     explored: Graph
     digraph: nx.MultiDiGraph
     worst: WorstCase
+    #: Whether the starts are every frame assignment of the start (``verify graph``), not one
+    #: state with its frames as given (``verify explore``).
+    every_frame: bool = True
 
 
 # ---------------------------------------------------------------- building
@@ -356,16 +359,17 @@ def state_graph(table, robots, scheduler: str = "ssync", agreement: str = "one-a
     """
     model = MODELS[scheduler](table, agreement)
     try:
-        return graph_of(model, start_states(model, robots), robots, max_states)
+        return graph_of(model, start_states(model, robots), robots, max_states, every_frame=True)
     except SearchLimit:
         raise InputError(f"verify graph: the state graph of this configuration has more than {max_states} "
                          f"states; allow more with --max-states (default {DEFAULT_MAX_STATES})") from None
 
 
-def graph_of(model, starts, robots, max_states: int = DEFAULT_MAX_STATES) -> StateGraph:
+def graph_of(model, starts, robots, max_states: int = DEFAULT_MAX_STATES, *, every_frame: bool) -> StateGraph:
     """The annotated state graph reachable from the canonical states ``starts`` of ``model``
     (:func:`state_graph`'s; ``verify explore`` gives one state, with its frames and recorded
-    moves), ``robots`` its vertices as :func:`state_graph` takes them.
+    moves), ``robots`` its vertices as :func:`state_graph` takes them; ``every_frame``: the
+    starts are every frame assignment of ``robots`` (what the summary may claim).
 
     Raises
     ------
@@ -377,7 +381,7 @@ def graph_of(model, starts, robots, max_states: int = DEFAULT_MAX_STATES) -> Sta
     never = sorted({v for vs in (*states_bad.values(), *edges_bad.values()) for v in vs
                     if v.split()[0] in ("P1", "P3")})
     worst = worst_case(model, graph, never, len(robots))
-    return StateGraph(model, graph, _digraph(model, graph, robots, states_bad, edges_bad, worst), worst)
+    return StateGraph(model, graph, _digraph(model, graph, robots, states_bad, edges_bad, worst), worst, every_frame)
 
 
 # ---------------------------------------------------------------- summary
@@ -386,8 +390,12 @@ def summary_lines(sg: StateGraph) -> list[str]:
     """What the graph shows, in a few lines shared by every format."""
     g, model = sg.digraph, sg.model
     gathered = sum(1 for _, d in g.nodes(data=True) if d["gathered"])
-    frames = (f"every frame assignment of the start ({len(sg.explored.initial)} initial states)"
-              if model.frames_explicit else "frames irrelevant (table frame-invariant)")
+    if not model.frames_explicit:
+        frames = "frames irrelevant (table frame-invariant)"
+    elif sg.every_frame:
+        frames = f"every frame assignment of the start ({len(sg.explored.initial)} initial states)"
+    else:
+        frames = "the start's frames as given (1 initial state)"
     reduced = "translation and mirror" if model.mirror else "translation"
     bad = Counter()
     for _, d in g.nodes(data=True):
