@@ -30,7 +30,7 @@ from verifier.studies.explorer import (
     state_json,
     step_json,
 )
-from verifier.studies.state_graph import state_graph
+from verifier.studies.state_graph import state_graph, summary_lines
 from verifier.traces.document import load_trace
 from verifier.world.rules import paper_table
 
@@ -167,6 +167,15 @@ def test_the_graph_is_verify_graphs_with_the_canonical_key_of_every_state(schedu
     assert answer["svg"] is None  # no drawer given: the server gives one
     with pytest.raises(InputError, match="more than 3 states are reachable"):
         graph_json(m, parse_key(m, SQUARE), max_states=3)
+
+
+def test_the_graph_of_one_start_does_not_claim_every_frame_assignment():
+    # Under direction-only the frames matter: the explorer explores its state's frames only.
+    m = model(agreement="direction-only")
+    summary = " ".join(graph_json(m, parse_key(m, "0,0;0,2;1,1"), max_states=2000)["summary"])
+    assert "the start's frames as given" in summary and "every frame assignment" not in summary
+    whole = state_graph(PAPER, [(0, 0), (0, 2), (1, 1)], agreement="direction-only")
+    assert "every frame assignment" in " ".join(summary_lines(whole))
 
 
 def test_the_analysis_finds_a_deadlock():
