@@ -123,3 +123,14 @@ def test_the_clauses_do_not_depend_on_the_scheduler_or_multiplicity():
         proven = {pid: v.status == "proven" for pid, v in prove(table).items()}
         for options in ({"scheduler": "fsync"}, {"multiplicity": True}):
             assert proven == {pid: v.status == "proven" for pid, v in prove(table, **options).items()}
+
+
+def test_an_argument_whose_local_failure_the_clauses_do_not_know_is_refused(monkeypatch):
+    # Its clauses would test the SSYNC check instead of its own failure: a table could come
+    # out proven that verify prove does not prove.
+    import verifier.studies.proof_clauses as pc
+    from verifier.checking.scans import InternalError
+    strange = pc.ARGUMENTS[-1]._replace(id="L7", fails=lambda ssync, patch: False)
+    monkeypatch.setattr(pc, "ARGUMENTS", pc.ARGUMENTS + (strange,))
+    with pytest.raises(InternalError, match="L7"):
+        pc.compile_arguments(resolve_family("no-up"))

@@ -57,6 +57,7 @@ from functools import cached_property, lru_cache
 
 import numpy as np
 
+from ..checking.scans import InternalError
 from ..models.ssync import SsyncModel
 from ..world.configuration import FRAME_INDEX, FRAME_NAMES
 from ..world.families import Family
@@ -200,6 +201,13 @@ def _reads(argument_id: str, patch) -> list[tuple[int, ...]]:
     return [(g,) for g in range(len(patch.groups))]
 
 
+#: The arguments whose local failure is not the SSYNC check itself (``Argument.fails``), and
+#: how the clauses judge it: a new one must be taught here, or its clauses would test the
+#: SSYNC check instead and could call a table proven that :func:`prove` does not.
+_OWN_FAILURES = {"P1": "P1e's check on P1e's patches: P1e's clauses (PROOF_OF)",
+                 "P3-deadlock": "the top robot stays (locality._top_stays): _fails"}
+
+
 def _fails(argument, model: SsyncModel, ctx, groups, action, moves, local) -> bool:
     """The argument's local failure on a patch whose groups move ``moves`` (global) and whose
     local moves are ``local``: the checks :func:`verifier.studies.locality.prove` runs."""
@@ -268,6 +276,9 @@ def _plane_clauses(family: Family, frames, free) -> set[tuple[int, ...]]:
 def compile_arguments(family: Family, agreement: str = "one-axis") -> ProofClauses:
     """Every argument of :func:`verifier.studies.locality.prove` as clauses over the family's
     choices (module docstring). Seconds for the built-in families (P1e's patches dominate)."""
+    unknown = [a.id for a in ARGUMENTS if not a.exact and a.id not in _OWN_FAILURES]
+    if unknown:
+        raise InternalError(f"the proof clauses do not know the local failure of {', '.join(unknown)}")
     model = _model(family, agreement)
     frames = tuple(FRAME_INDEX[f] for f in AGREEMENT_FRAMES[agreement])
     free = family.choice_of()
