@@ -76,7 +76,7 @@ from typing import Callable, Iterable
 import numpy as np
 
 from ..errors import InputError
-from ..models.asynchronous import AsyncModel
+from ..models.asynchronous import IDLE, AsyncModel
 from ..models.ssync import SsyncModel
 from ..properties.catalog import PROPERTIES
 from ..traces.document import AsyncSwarm, Swarm, build_trace
@@ -229,8 +229,9 @@ def lost_neighbour(look: Look, woken: np.ndarray) -> bool:
 
 
 def _digest(c: np.ndarray, h: np.ndarray, frames: np.ndarray, pending: np.ndarray | None = None) -> bytes:
-    """The configuration with frames (and ASYNC's recorded moves, 0..5 or :data:`_IDLE`) up to
-    translation (replay's normal form, as bytes)."""
+    """The configuration with frames (and ASYNC's recorded moves, 0..5 or
+    :data:`~verifier.models.asynchronous.IDLE`) up to translation (replay's normal form, as
+    bytes)."""
     h0 = h.min()
     c0 = c[h == h0].min()
     keys = ((c - c0) * _KEY + (h - h0)) * 4 + frames
@@ -364,10 +365,6 @@ class Run:
         return int(self.c[0]), int(self.h[0])
 
 
-#: No recorded move (:data:`verifier.models.asynchronous.IDLE`, which is not a direction).
-_IDLE = 7
-
-
 class AsyncRun(Run):
     """One ASYNC run (docs/spec.md §5 ``async``, :mod:`verifier.models.asynchronous`): events,
     one robot each. An idle robot Looks: it records the move its table gives for the view it
@@ -388,7 +385,7 @@ class AsyncRun(Run):
     moved."""
 
     def __init__(self, kernel: Kernel, c, h, frames, findings: dict | None = None):
-        self.pending = np.full(len(c), _IDLE, dtype=np.int64)
+        self.pending = np.full(len(c), IDLE, dtype=np.int64)
         self.occupied = Counter(zip(c.tolist(), h.tolist()))
         super().__init__(kernel, c, h, frames, "async", findings)
         self.seen = {_digest(c, h, frames, self.pending): 0}
@@ -400,7 +397,7 @@ class AsyncRun(Run):
 
     @property
     def idle(self) -> np.ndarray:
-        return self.pending == _IDLE
+        return self.pending == IDLE
 
     def _check_state(self) -> None:
         look = self.look
@@ -424,7 +421,7 @@ class AsyncRun(Run):
 
     def event(self, r: int) -> None:
         """Robot ``r``'s next event: a Look when it is idle, else its Move."""
-        if self.pending[r] == _IDLE:
+        if self.pending[r] == IDLE:
             self.look_at(r)
         else:
             self.move(r)
@@ -458,7 +455,7 @@ class AsyncRun(Run):
         self.c[r], self.h[r] = new
         self.occupied[was] -= 1
         self.occupied[new] += 1
-        self.pending[r] = _IDLE
+        self.pending[r] = IDLE
         self._completed(r)
         if not self._after_moves(lost, before, *(np.array([x]) for x in new)):
             return
