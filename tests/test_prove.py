@@ -603,3 +603,13 @@ def test_the_summary_line_says_which_epoch_bounds_hold_for_every_n():
         " Worst-case epochs for every n: >= n-1, <= 2(n-1); the exact value bounded.")
     assert every_n_line(statuses, (None, "2(n-1)")).endswith(" for every n: <= 2(n-1); the exact value bounded.")
     assert every_n_line(statuses, ("n-1", "n-1")).endswith(" Worst-case epochs for every n: exactly n-1.")
+
+
+def test_a_claim_the_page_order_does_not_name_still_gets_its_section():
+    import verifier
+    from verifier.reports.proofs import proof_markdown
+    from verifier.studies.locality import statements
+    doc = verifier.prove("paper").to_json()
+    doc["properties"]["L7"] = dict(doc["properties"]["L6"], claim="a lemma to come")
+    page = proof_markdown(doc, statements())
+    assert "### L7" in page and page.index("### L7") > page.index("### P5")

@@ -133,7 +133,8 @@ def proof_markdown(doc: dict, statements: dict[str, list[str]]) -> str:
     lines += ["", "## The proof graph", "", "Each proven claim and the claims its argument uses:", ""]
     lines += [f"- `{edge}`" if " <= " in edge else f"- {edge}" for edge in proof_graph(doc)]
     lines += ["", "## The arguments", ""]
-    for pid in _PAGE_ORDER:
+    # A claim the order does not name yet still gets its section, last.
+    for pid in [*(q for q in _PAGE_ORDER if q in props), *(q for q in props if q not in _PAGE_ORDER)]:
         p = props[pid]
         rests = f", resting on {', '.join(p['premises'])}" if p["premises"] else ""
         lines += [f"### {pid}", ""]
