@@ -10,9 +10,14 @@ import pytest
 import verifier.cache as cache
 from verifier.checking.run import run
 from verifier.reports import plots
-from verifier.studies.locality import every_n, facts_of, prove
+from verifier.studies.locality import every_n_facts, facts_of, prove
 from verifier.world.grid import STAY, parse_view_key
 from verifier.world.rules import RuleTable, paper_table
+
+
+def every_n(table, scheduler, agreement, multiplicity):
+    """The statuses half of what verify's report says for every n."""
+    return every_n_facts(table, scheduler, agreement, multiplicity)[0]
 
 PAPER = paper_table()
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..checking.run import RunResult, property_rows
 from ..models.epochs import bounds
-from ..studies.locality import every_n, every_n_epochs, every_n_line
+from ..studies.locality import every_n_facts, every_n_line
 from ..traces.document import trace_text
 from ..traces.provenance import command_text
 from ..world.rules import table_document
@@ -32,14 +32,15 @@ def write_trace(trace: dict, base: Path):
     Path(f"{base}.animated.svg").write_text(animated_svg(trace), encoding="utf-8")
 
 
-def _every_n(result: RunResult) -> dict[str, str]:
-    """What the cutoff arguments of :mod:`verifier.studies.locality` say for every n."""
-    return every_n(result.table, result.scheduler, result.agreement, result.multiplicity)
+def _every_n(result: RunResult) -> tuple[dict[str, str], tuple]:
+    """What the cutoff arguments of :mod:`verifier.studies.locality` say for every n: the
+    statuses and P4's bounds."""
+    return every_n_facts(result.table, result.scheduler, result.agreement, result.multiplicity)
 
 
 def summary_document(result: RunResult) -> dict:
     properties = {}
-    statuses = _every_n(result)
+    statuses, _ = _every_n(result)
     for row in property_rows(result):
         v = result.violations.get(row["id"])
         properties[row["id"]] = {
@@ -179,8 +180,7 @@ def _epochs_rows(result: RunResult) -> list[tuple]:
 def summary_line(result: RunResult) -> str:
     """The fixed last line of every run: the verdict of the search, then what the cutoff
     arguments say for every n (which never changes the verdict or the exit status)."""
-    epochs = every_n_epochs(result.table, result.scheduler, result.agreement, result.multiplicity)
-    return f"{_verdict(result)} {every_n_line(_every_n(result), epochs)}"
+    return f"{_verdict(result)} {every_n_line(*_every_n(result))}"
 
 
 def _verdict(result: RunResult) -> str:

@@ -214,7 +214,7 @@ from ..world.rules import RuleTable
 __all__ = ["Patch", "Verdict", "ARGUMENTS", "HALF_PLANES", "crossing_sets", "POTENTIALS", "EPOCH_CHAIN", "STATUSES",
            "Witness", "WITNESSES", "WITNESS_CUTOFF", "witness_types", "witness_cases", "lower_bound_witnesses",
            "GATHERING_POINT_CHAIN", "apex", "gathering_point_verdict", "statements",
-           "outcome", "plane_cases", "escapes", "prove", "polygon_verdict", "livelock_verdict", "epoch_verdict", "every_n", "every_n_epochs", "every_n_line", "facts_of"]
+           "outcome", "plane_cases", "escapes", "prove", "polygon_verdict", "livelock_verdict", "epoch_verdict", "every_n_facts", "every_n_line", "facts_of"]
 
 STATUSES = ("proven", "violated", "inconclusive", "bounded")
 
@@ -922,20 +922,14 @@ def _is_facts(value) -> bool:
             and all(b is None or isinstance(b, str) for b in value["epochs"]))
 
 
-def every_n(table: RuleTable, scheduler: str, agreement: str, multiplicity: bool) -> dict[str, str]:
-    """Property id -> status for every n (cached by the table's moves): what ``verify``'s
-    report shows in its "every n" column. Under ASYNC every property is ``bounded``."""
+def every_n_facts(table: RuleTable, scheduler: str, agreement: str, multiplicity: bool) -> tuple:
+    """What ``verify``'s report says for every n (cached by the table's moves): property id ->
+    status (its "every n" column), and P4's ``(lower, upper)`` bounds on the worst-case epochs,
+    each ``None`` when not proven. Under ASYNC every property is ``bounded`` and no bound holds."""
     if scheduler not in ("ssync", "fsync"):
-        return {pid: "bounded" for pid in _ORDER}
-    return dict(facts_of(tuple(table.moves), scheduler, agreement, multiplicity)[0])
-
-
-def every_n_epochs(table: RuleTable, scheduler: str, agreement: str, multiplicity: bool) -> tuple:
-    """P4's ``(lower, upper)`` bounds on the worst-case epochs for every n (cached), each
-    ``None`` when not proven; ``(None, None)`` under ASYNC."""
-    if scheduler not in ("ssync", "fsync"):
-        return None, None
-    return facts_of(tuple(table.moves), scheduler, agreement, multiplicity)[1]
+        return {pid: "bounded" for pid in _ORDER}, (None, None)
+    statuses, epochs = facts_of(tuple(table.moves), scheduler, agreement, multiplicity)
+    return dict(statuses), epochs
 
 
 def every_n_line(statuses: dict[str, str], epochs: tuple = (None, None)) -> str:
