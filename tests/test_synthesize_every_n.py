@@ -149,6 +149,7 @@ def test_verify_synthesize_objective_moves_states_its_optimality(tmp_path, capsy
                  "--report-dir", str(tmp_path)]) == 0
     obj = json.loads(capsys.readouterr().out)["objective"]
     assert obj["proven_optimal"] and obj["value"] == 7 and len(obj["tables"]) == 2 and obj["all_listed"]
+    assert all(t["class"] for t in obj["tables"])  # every proven table is in a listed class
 
 
 @pytest.mark.parametrize("args, message", [

@@ -224,7 +224,7 @@ def synthesize(family, *, max_robots: int | None = None, properties: Iterable[st
     doc = synthesis_document(found)
     if objective is not None:
         from ..studies.objectives import Search, objective_document
-        doc["objective"] = objective_document(Search(chosen, settings), objective, doc["working"])
+        doc["objective"] = objective_document(Search(chosen, settings), objective, found)
     doc["provenance"] = provenance(chosen.base, started)
     return SynthesisResult(doc)
 

@@ -39,7 +39,7 @@ from ..world.families import Family
 from ..world.grid import STAY
 from ..world.rules import table_document
 from .proof_clauses import proof_clauses
-from .synthesize import CheckSettings, option_of, views_read
+from .synthesize import CheckSettings, class_of, option_of, views_read
 
 __all__ = ["OBJECTIVES", "objective_document", "Optimum", "Point", "fewest_moves", "fewest_epochs", "pareto_front", "Search", "ALL_OPTIMA_CAP"]
 
@@ -255,31 +255,25 @@ def pareto_front(search: Search) -> list[Point]:
 OBJECTIVES = ("moves", "epochs", "pareto")
 
 
-def _class_of(doc_working: list[dict], family: Family, picks) -> str | None:
-    """The listed working class holding the table with ``picks`` (by its rules), or None."""
-    rules = table_document(family.table(picks))["rules"]
-    return next((w["name"] for w in doc_working if w["rules"] == rules), None)
-
-
-def _table_entry(search: Search, picks, working: list[dict]) -> dict:
+def _table_entry(search: Search, picks, synthesis) -> dict:
     table = search.family.table(picks)
-    return {"class": _class_of(working, search.family, picks), "moving_views": search.moves_of(picks),
+    return {"class": class_of(synthesis, picks), "moving_views": search.moves_of(picks),
             "rules": table_document(table)["rules"]}
 
 
-def objective_document(search: Search, objective: str, working: list[dict]) -> dict:
+def objective_document(search: Search, objective: str, synthesis) -> dict:
     """The ``objective`` field of ``verify synthesize --objective``: the optimum, whether it is
-    proven optimal and how, and its table(s) (with the listed class each is in)."""
+    proven optimal and how, and its table(s) (with the class of ``synthesis`` each is in)."""
     k = search.settings.max_robots
     if objective == "moves":
         best = fewest_moves(search)
         return {"objective": "moves", "value": best.value, "proven_optimal": best.proven, "how": best.how,
-                "tables": [_table_entry(search, p, working) for p in best.ties], "all_listed": best.ties_complete,
+                "tables": [_table_entry(search, p, synthesis) for p in best.ties], "all_listed": best.ties_complete,
                 "checked": search.checked}
     if objective == "epochs":
         best = fewest_epochs(search)
         return {"objective": "epochs", "at_n": k, "value": best.value, "proven_optimal": best.proven,
-                "how": best.how, "tables": [] if best.picks is None else [_table_entry(search, best.picks, working)],
+                "how": best.how, "tables": [] if best.picks is None else [_table_entry(search, best.picks, synthesis)],
                 "n_minus_1": k - 1, "beats_n_minus_1": None if best.value is None else best.value < k - 1,
                 "checked": search.checked}
     points = pareto_front(search)
@@ -287,5 +281,5 @@ def objective_document(search: Search, objective: str, working: list[dict]) -> d
             "how": "each point: the fewest moving views among tables beating the previous point's epochs "
                    "(RC2 with witness clauses), then the fewest epochs among tables with at most those moves "
                    "(witness-clause CEGIS, UNSAT of better)",
-            "front": [dict(_table_entry(search, p.picks, working), epochs=p.epochs) for p in points],
+            "front": [dict(_table_entry(search, p.picks, synthesis), epochs=p.epochs) for p in points],
             "checked": search.checked}

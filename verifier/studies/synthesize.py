@@ -57,7 +57,7 @@ from .counting import Count, count_models
 from .proof_clauses import CLAIMS, ChoiceVariables, proof_clauses
 
 __all__ = ["Synthesis", "Working", "synthesize", "synthesize_every_n", "brute_force", "views_read",
-           "reachable_views", "CheckSettings", "representative", "synthesis_document",
+           "reachable_views", "CheckSettings", "representative", "synthesis_document", "class_of",
            "counterexample_clauses", "option_of"]
 
 
@@ -320,9 +320,15 @@ def _base_class(family: Family, synthesis: Synthesis) -> str | None:
         return None
     if family.table(picks).moves != family.base.moves:
         return None  # a tied image whose base move is not the mirrored one
+    return class_of(synthesis, picks)
+
+
+def class_of(synthesis: Synthesis, picks) -> str | None:
+    """The name of the working class holding the table with ``picks`` (it agrees with the
+    class on every choice the class fixes), or None."""
     for i, w in enumerate(synthesis.working, 1):
         if all(picks[c] == w.picks[c] for c in w.relevant):
-            return f"{family.name}-{i}"
+            return f"{synthesis.family.name}-{i}"
     return None
 
 
