@@ -72,7 +72,7 @@ class Search:
         cnf = proof_clauses(family, settings.agreement)
         self.variables = cnf.variables
         self.free = family.choice_of()
-        self.hard = self.variables.exactly_one() + [list(c) for c in cnf.formula(settings.properties)]
+        self.hard = cnf.hard(settings.properties)
         self.witnesses: list[tuple[int, list[int]]] = []   # (E, clause): tables removed have >= E epochs
         self.checked = 0
         self._epochs: dict[tuple, tuple[int, list[int]]] = {}

@@ -150,6 +150,11 @@ class ProofClauses:
         wanted = {a for pid in claims for a in PROOF_OF.get(pid, ())}
         return sorted(set().union(*(self.clauses[a] for a in wanted)) if wanted else set())
 
+    def hard(self, claims) -> list[list[int]]:
+        """What every table the solver may propose satisfies: each choice takes exactly one
+        option, and the clauses proving ``claims``."""
+        return self.variables.exactly_one() + [list(c) for c in self.formula(claims)]
+
     def proven(self, picks) -> dict[str, bool]:
         """Claim -> whether the table with ``picks`` satisfies its clauses (the claims of
         :data:`PROOF_OF`)."""

@@ -263,12 +263,11 @@ def synthesize_every_n(family: Family, settings: CheckSettings, *, limit: int | 
     out = Synthesis(family, settings)
     cnf = out.proofs = proof_clauses(family, settings.agreement)
     variables, free = cnf.variables, family.choice_of()
-    formula = [list(c) for c in cnf.formula(settings.properties)]
     # The choices some argument reads: a class fixes them, so every claim's status is the class's.
     read = sorted({variables.choice(abs(lit)) for cs in cnf.clauses.values() for c in cs for lit in c})
-    hard = variables.exactly_one() + formula
+    hard = cnf.hard(settings.properties)
     with Solver(name="cadical153", bootstrap_with=hard) as solver:
-        while [] not in formula and solver.solve():
+        while [] not in hard and solver.solve():
             if limit is not None and out.checked >= limit:
                 out.status = "limit"
                 break
