@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from ..properties.livelock import ProductNodes, cycle_through_boundary
+from ..properties.livelock import product_lasso
 from ..properties.local import bounds_of, distance, edge_depth_increased, width_increased
 from ..traces.document import AsyncSwarm, swarm_of_state
 from ..world.configuration import FRAME_NAMES, State, apply, canonical_state, vertices
@@ -190,23 +190,15 @@ class AsyncModel(SsyncModel):
         returned events include those Looks so that a replay sees them.
         """
         n = len(swarm.positions)
-        full = (1 << n) - 1
         start_swarm = AsyncSwarm(swarm.positions, swarm.frames, swarm.pending)
 
-        def key(swarm, done):
+        def key(swarm):
             h0, c0 = min((h, c) for c, h in swarm.positions)
-            return (tuple((c - c0, h - h0) for c, h in swarm.positions), tuple(swarm.pending), done)
+            return tuple((c - c0, h - h0) for c, h in swarm.positions), tuple(swarm.pending)
 
-        nodes = ProductNodes(max_nodes)
-        nodes.add(key(start_swarm, 0), (start_swarm, 0))
-        edges: list = []
-        head = 0
-        while head < len(nodes.items):
-            swarm, done = nodes.items[head]
-            head += 1
+        def steps(swarm, done):
             idle_stay = [r for r in range(n) if swarm.pending[r] is None and swarm.move(self.table, r) == STAY]
             free = [r for r in idle_stay if not done >> r & 1]
-            out = []
             for r in range(n):
                 if swarm.pending[r] is None and r in idle_stay:
                     continue
@@ -215,12 +207,7 @@ class AsyncModel(SsyncModel):
                 nxt.event(self.table, kind, r)
                 if self.canonical(self._flagged(nxt))[0] not in members:
                     continue
-                acc = done | sum(1 << q for q in free) | ((1 << r) if kind == "move" else 0)
-                boundary = acc == full
-                j = nodes.add(key(nxt, 0 if boundary else acc), (nxt, 0 if boundary else acc))
-                out.append((j, tuple(("look", q) for q in free) + ((kind, r),), boundary))
-            edges.append(out)
-        found = cycle_through_boundary(edges)
-        if found is None:
-            return None
-        return tuple([event for events in part for event in events] for part in found)
+                bits = sum(1 << q for q in free) | ((1 << r) if kind == "move" else 0)
+                yield nxt, bits, tuple(("look", q) for q in free) + ((kind, r),)
+
+        return product_lasso(start_swarm, key, steps, (1 << n) - 1, max_nodes)

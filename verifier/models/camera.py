@@ -47,7 +47,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-from ..properties.livelock import ProductNodes, cycle_through_boundary
+from ..properties.livelock import product_lasso
 from ..properties.local import bounds_of
 from ..traces.document import CameraSwarm
 from ..world.configuration import FRAME_NAMES, State, apply, canonical_state, vertices
@@ -279,23 +279,13 @@ class CameraModel(AsyncModel):
         and a boundary needs one. A cycle through a boundary then has a Move and every
         robot's completion; a fair cycle with a Move, repeated, passes a boundary."""
         n = len(swarm.positions)
-        full = (1 << n + 1) - 1
 
-        def key(swarm, done):
+        def key(swarm):
             h0, c0 = min((h, c) for c, h in swarm.positions)
-            return (tuple((c - c0, h - h0) for c, h in swarm.positions),
-                    tuple(swarm.codes(FRAME_SHIFT, PENDING)), done)
+            return tuple((c - c0, h - h0) for c, h in swarm.positions), tuple(swarm.codes(FRAME_SHIFT, PENDING))
 
-        start = swarm.copy()
-        nodes = ProductNodes(max_nodes)
-        nodes.add(key(start, 0), (start, 0))
-        edges: list = []
-        head = 0
-        while head < len(nodes.items):
-            swarm, done = nodes.items[head]
-            head += 1
+        def steps(swarm, done):
             codes = swarm.codes(FRAME_SHIFT, PENDING)
-            out = []
             for r in range(n):
                 kinds = [("move", None)] if swarm.pending[r] is not None else [("read", d) for d in self.unread(codes[r])]
                 for kind, d in kinds:
@@ -304,15 +294,10 @@ class CameraModel(AsyncModel):
                     if self.canonical(self._coded(nxt))[0] not in members:
                         continue
                     completes = kind == "move" or move == STAY
-                    acc = done | ((1 << r) if completes else 0) | ((1 << n) if kind == "move" else 0)
-                    boundary = acc == full
-                    j = nodes.add(key(nxt, 0 if boundary else acc), (nxt, 0 if boundary else acc))
-                    out.append((j, (("move", r),) if kind == "move" else (("read", r, d),), boundary))
-            edges.append(out)
-        found = cycle_through_boundary(edges)
-        if found is None:
-            return None
-        return tuple([event for events in part for event in events] for part in found)
+                    bits = ((1 << r) if completes else 0) | ((1 << n) if kind == "move" else 0)
+                    yield nxt, bits, (("move", r),) if kind == "move" else (("read", r, d),)
+
+        return product_lasso(swarm.copy(), key, steps, (1 << n + 1) - 1, max_nodes)
 
     def witness_action(self, state: State, group: int):
         return ("look", group)

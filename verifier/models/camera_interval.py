@@ -73,7 +73,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 
-from ..properties.livelock import ProductNodes, cycle_through_boundary
+from ..properties.livelock import product_lasso
 from ..traces.document import CameraSwarm
 from ..world.configuration import State, apply, vertices
 from ..world.grid import DIRECTIONS, OFFSETS, STAY, view_at
@@ -312,21 +312,13 @@ class IntervalModel(CameraModel):
                    for state in members for i, g in enumerate(state) if g[2] & PENDING):
             return None
         n = len(swarm.positions)
-        full = (1 << n + 1) - 1
 
-        def key(robots, done):
+        def key(robots):
             h0, c0 = min((h, c) for c, h in robots.positions)
-            return (tuple((c - c0, h - h0) for c, h in robots.positions), tuple(robots.status), done)
+            return tuple((c - c0, h - h0) for c, h in robots.positions), tuple(robots.status)
 
-        nodes = ProductNodes(max_nodes)
-        nodes.add(key(swarm, 0), (swarm.copy(), 0))
-        edges: list = []
-        head = 0
-        while head < len(nodes.items):
-            robots, done = nodes.items[head]
-            head += 1
+        def steps(robots, done):
             occupied = set(robots.positions)
-            out = []
             for r in range(n):
                 s = robots.status[r]
                 if s & PENDING:
@@ -342,12 +334,6 @@ class IntervalModel(CameraModel):
                     if self.canonical(nxt.coded())[0] not in members:
                         continue
                     completes = action[0] == "move" or (action[0] == "end" and action[2] == STAY)
-                    acc = done | ((1 << r) if completes else 0) | ((1 << n) if action[0] == "move" else 0)
-                    boundary = acc == full
-                    j = nodes.add(key(nxt, 0 if boundary else acc), (nxt, 0 if boundary else acc))
-                    out.append((j, (event,), boundary))
-            edges.append(out)
-        found = cycle_through_boundary(edges)
-        if found is None:
-            return None
-        return tuple([event for events in part for event in events] for part in found)
+                    yield nxt, ((1 << r) if completes else 0) | ((1 << n) if action[0] == "move" else 0), (event,)
+
+        return product_lasso(swarm.copy(), key, steps, (1 << n + 1) - 1, max_nodes)

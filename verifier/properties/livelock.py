@@ -27,7 +27,7 @@ from ..explore import Graph, SearchLimit, strongly_connected_components
 from ..world.configuration import is_gathered
 from ..world.grid import OFFSETS, STAY, view_at
 
-__all__ = ["livelock_components", "fair_cycle", "cycle_through_boundary", "ProductNodes"]
+__all__ = ["livelock_components", "fair_cycle", "cycle_through_boundary", "ProductNodes", "product_lasso"]
 
 
 def livelock_components(graph: Graph, gathered=is_gathered) -> list[list[int]]:
@@ -129,6 +129,32 @@ def cycle_through_boundary(edges):
                     back = _bfs(edges, v, u, inside)
                     return _bfs(edges, 0, v, None), back + [label]
     return None
+
+
+def product_lasso(start, key, steps, full: int, max_nodes: int):
+    """The fairness search the ASYNC models share, over (labelled item, ``done``): ``done``
+    is the bit set of what happened since the last boundary (each robot's completed cycle,
+    and whatever else the model asks for); ``steps(item, done)`` yields ``(next item, the
+    bits it adds, its events)``; a step that makes ``done`` equal ``full`` is a boundary,
+    after which ``done`` is empty. ``key(item)`` is the item up to translation. Returns
+    :func:`cycle_through_boundary`'s lasso as the events of its two parts, or None."""
+    nodes = ProductNodes(max_nodes)
+    nodes.add((key(start), 0), (start, 0))
+    edges: list = []
+    head = 0
+    while head < len(nodes.items):
+        item, done = nodes.items[head]
+        head += 1
+        out = []
+        for nxt, bits, events in steps(item, done):
+            boundary = done | bits == full
+            acc = 0 if boundary else done | bits
+            out.append((nodes.add((key(nxt), acc), (nxt, acc)), events, boundary))
+        edges.append(out)
+    found = cycle_through_boundary(edges)
+    if found is None:
+        return None
+    return tuple([event for events in part for event in events] for part in found)
 
 
 def _bfs(edges, source, target, allowed):
