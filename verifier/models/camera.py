@@ -96,10 +96,6 @@ def mirror_order(look: str) -> str:
     return "sweep:" + ",".join(MOVE_NAMES[FRAMES["mirror"][d]] for d in order)
 
 
-def _status(code: int) -> int:
-    return code & ((1 << FRAME_SHIFT) - 1)
-
-
 class CameraModel(AsyncModel):
     """ASYNC events with a non-atomic Look (see the module docstring).
 
@@ -144,8 +140,12 @@ class CameraModel(AsyncModel):
     #: (:mod:`verifier.models.camera_sweep`).
     frame_shift = FRAME_SHIFT
 
+    def status(self, code: int) -> int:
+        """A group's code without its frame: idle (0), a recorded move or a reading."""
+        return code & ((1 << self.frame_shift) - 1)
+
     def all_idle(self, state: State) -> bool:
-        return all(g[2] & ((1 << self.frame_shift) - 1) == 0 for g in state)
+        return all(self.status(g[2]) == 0 for g in state)
 
     def gathered(self, state: State) -> bool:
         return len(vertices(state)) == 1 and self.all_idle(state)
@@ -155,7 +155,7 @@ class CameraModel(AsyncModel):
         robot counts as idle), for the checks it shares."""
         out = []
         for c, h, code, k in state:
-            s = code & ((1 << self.frame_shift) - 1)
+            s = self.status(code)
             out.append((c, h, 8 * (code >> self.frame_shift) + (s & 7 if s & PENDING else IDLE), k))
         return tuple(out)
 
@@ -172,7 +172,7 @@ class CameraModel(AsyncModel):
 
     def unread(self, code: int) -> list[int]:
         """The global directions a robot with ``code`` may read next."""
-        s = _status(code)
+        s = self.status(code)
         done = s >> 6 if s else 0
         if self.global_order is not None:
             return [self.global_order[code >> FRAME_SHIFT][bin(done).count("1")]]
@@ -181,7 +181,7 @@ class CameraModel(AsyncModel):
     def read(self, code: int, d: int, occupied: bool) -> int:
         """The code after reading global direction ``d``: still reading, idle (the Look
         gave ``stay``) or with a recorded move."""
-        s = _status(code)
+        s = self.status(code)
         done, values = (s >> 6, s & FULL) if s else (0, 0)
         done |= 1 << d
         values |= occupied << d
@@ -201,14 +201,14 @@ class CameraModel(AsyncModel):
             dc, dh = OFFSETS[d]
             out.append((c, h, self.read(code, d, (c + dc, h + dh) in vertices(state)), 1))
         else:
-            dc, dh = OFFSETS[_status(code) & 7]
+            dc, dh = OFFSETS[self.status(code) & 7]
             out.append((c + dc, h + dh, code >> FRAME_SHIFT << FRAME_SHIFT, 1))
         return out
 
     def actions(self, state: State):
         """Every event, in a fixed order: per group, its Move or each read it may take."""
         for i, (_, _, code, _) in enumerate(state):
-            if _status(code) & PENDING:
+            if self.status(code) & PENDING:
                 yield ("move", i)
             else:
                 for d in self.unread(code):

@@ -187,7 +187,7 @@ class IntervalModel(CameraModel):
             cells = ([] if k > 1 or any(g[0] == c and g[1] == h for g in out[:-1]) else [(c, h)]) \
                 + ([] if target in vertices(state) else [target])
             now = {(x, y) for x, y, _, m in out if m} | {target}
-            out = [(x, y, cd >> shift << shift | self.look_sees(cd >> shift, cd & ((1 << shift) - 1), x, y, cells, now), m)
+            out = [(x, y, cd >> shift << shift | self.look_sees(cd >> shift, self.status(cd), x, y, cells, now), m)
                    if cd & LOOKING else (x, y, cd, m) for x, y, cd, m in out]
             out.append((*target, frame, 1))
         return out
@@ -198,7 +198,7 @@ class IntervalModel(CameraModel):
         occupied = vertices(state)
         shift = self.frame_shift
         for i, (c, h, code, _) in enumerate(state):
-            s = code & ((1 << shift) - 1)
+            s = self.status(code)
             if s & PENDING:
                 yield ("move", i)
             elif s & LOOKING:
